@@ -5,7 +5,9 @@ use serde::Serialize;
 
 use crate::error::IntegrationError;
 use crate::integrate::{integrate, Integrator, StepStats, Stepper};
-use crate::observe::{Extremes, GridSampler, SkipTransient};
+use crate::integrate::{Step, DIVERGENCE_BOUND};
+use crate::lanes::Bundle;
+use crate::observe::{Control, Extremes, GridSampler, Observer, SkipTransient};
 use crate::system::System;
 
 /// Time window of a simulation, in units of the system's time scale `T` (the forcing
@@ -72,6 +74,18 @@ pub fn simulate_from<S: System>(
     y0: S::State,
     window: &Window,
 ) -> Result<Trajectory<S::State>, IntegrationError> {
+    simulate_observed(system, integrator, t0, y0, window, &mut ())
+}
+
+/// As [`simulate_from`], also handing every step to `extra`.
+fn simulate_observed<S: System, O: Observer<S::State>>(
+    system: &S,
+    integrator: &Integrator,
+    t0: f64,
+    y0: S::State,
+    window: &Window,
+    extra: &mut O,
+) -> Result<Trajectory<S::State>, IntegrationError> {
     let period = time_scale(system);
     let start = (t0 / period).round() as u64;
     let first = start + window.transient_periods;
@@ -106,7 +120,7 @@ pub fn simulate_from<S: System>(
         t_start: first as f64 * period,
         inner: Extremes::new(),
     };
-    let mut observers = ((&mut series, &mut section), &mut extremes);
+    let mut observers = (((&mut series, &mut section), &mut extremes), extra);
     integrate(system, &mut stepper, t_end, &mut observers)?;
     let Extremes { min, max, .. } = extremes.inner;
     Ok(Trajectory {
@@ -121,4 +135,69 @@ pub fn simulate_from<S: System>(
         max_state: max,
         stats: Stepper::<S>::stats(&stepper),
     })
+}
+
+/// Records, lane by lane, the first step end at which a lane left the divergence bound.
+struct LaneDivergence<const L: usize> {
+    diverged_at: [Option<f64>; L],
+}
+
+impl<const N: usize, const L: usize> Observer<Bundle<N, L>> for LaneDivergence<L> {
+    #[inline]
+    fn on_step(&mut self, step: &Step<'_, Bundle<N, L>>) -> Control {
+        for (k, at) in self.diverged_at.iter_mut().enumerate() {
+            if at.is_none() && !step.y.lane_is_bounded_by(k, DIVERGENCE_BOUND) {
+                *at = Some(step.t);
+            }
+        }
+        Control::Continue
+    }
+}
+
+/// [`simulate_from`] for up to `L` copies of a problem advanced in lock-step, one per lane of
+/// a [`Bundle`] (`system` evaluates every lane at once; all lanes share the time grid). Lane
+/// `k < lanes` gets exactly the result [`simulate_from`] gives its copy alone: the same
+/// trajectory bytes, or the same divergence error. Lanes from `lanes` on are padding.
+pub fn simulate_lanes<S, const N: usize, const L: usize>(
+    system: &S,
+    integrator: &Integrator,
+    t0: f64,
+    y0: Bundle<N, L>,
+    window: &Window,
+    lanes: usize,
+) -> Vec<Result<Trajectory<[f64; N]>, IntegrationError>>
+where
+    S: System<State = Bundle<N, L>>,
+{
+    let mut divergence = LaneDivergence {
+        diverged_at: [None; L],
+    };
+    let all = simulate_observed(system, integrator, t0, y0, window, &mut divergence);
+    (0..lanes.min(L))
+        .map(|k| {
+            let diverged = |t: f64| IntegrationError::Diverged {
+                t,
+                bound: DIVERGENCE_BOUND,
+            };
+            if let Some(t) = divergence.diverged_at[k] {
+                return Err(diverged(t));
+            }
+            match &all {
+                Ok(b) => Ok(Trajectory {
+                    period: b.period,
+                    times: b.times.clone(),
+                    states: b.states.iter().map(|y| y.lane(k)).collect(),
+                    section_times: b.section_times.clone(),
+                    section: b.section.iter().map(|y| y.lane(k)).collect(),
+                    t_end: b.t_end,
+                    final_state: b.final_state.lane(k),
+                    min_state: b.min_state.lane(k),
+                    max_state: b.max_state.lane(k),
+                    stats: b.stats,
+                }),
+                Err(IntegrationError::Diverged { t, .. }) => Err(diverged(*t)),
+                Err(e) => Err(*e),
+            }
+        })
+        .collect()
 }

@@ -388,7 +388,7 @@ fn verdicts_do_not_depend_on_the_step() {
 }
 
 #[test]
-fn lane_parallel_path_agrees_with_the_scalar_reference() {
+fn fast_path_gives_the_bits_of_the_scalar_reference() {
     let mut rng = Mix(23);
     for seats in [Seats::all(), Seats::none(), Seats::parse("a,d").unwrap()] {
         for params in [
@@ -400,29 +400,25 @@ fn lane_parallel_path_agrees_with_the_scalar_reference() {
                 n_usr: 1.0,
                 ..Params::default()
             },
+            // Front and rear laws differ.
+            Params {
+                n_sf: 1.4,
+                ..Params::default()
+            },
         ] {
-            let vehicle = Vehicle::new(&params, seats).unwrap();
-            assert!(vehicle.uses_lanes());
-            for _ in 0..100 {
-                let y = random_state(&vehicle, &mut rng, 0.1);
-                let t = rng.next();
-                let fast = vehicle.rhs(t, &y);
-                let reference = vehicle.rhs_reference(t, &y);
-                for i in 0..STATE_LEN {
-                    assert!(
-                        (fast[i] - reference[i]).abs() <= 1e-12 * reference[i].abs().max(1.0),
-                        "{seats}, slot {i}: {} vs {}",
-                        fast[i],
-                        reference[i]
-                    );
+            for vehicle in [
+                Vehicle::new(&params, seats).unwrap(),
+                Vehicle::with_general_powers(&params, seats).unwrap(),
+            ] {
+                for _ in 0..100 {
+                    // Angles beyond the series limit now and then.
+                    let y = random_state(&vehicle, &mut rng, 0.5);
+                    let t = rng.next();
+                    let fast = vehicle.rhs(t, &y).map(f64::to_bits);
+                    let reference = vehicle.rhs_reference(t, &y).map(f64::to_bits);
+                    assert_eq!(fast, reference, "{seats} at t = {t}");
                 }
             }
         }
     }
-    // Different front and rear exponents fall back to the scalar path.
-    let mixed = Params {
-        n_sf: 1.4,
-        ..Params::default()
-    };
-    assert!(!Vehicle::new(&mixed, Seats::all()).unwrap().uses_lanes());
 }

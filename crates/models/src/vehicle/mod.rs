@@ -1,14 +1,16 @@
 //! The nonlinear full-vehicle ride model with passengers (Fakhraei et al., Scientia Iranica B
 //! 24 (2017) 1051-1068): parameters, seats, road and equations of motion.
 
-mod lanes;
+mod ensemble;
+mod equations;
 mod model;
 mod params;
 mod road;
 mod seats;
 mod trig;
 
+pub use ensemble::{simulate_vehicles, LaneWidth, VehicleEnsemble};
 pub use model::{CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN};
 pub use params::{ParamError, ParamInfo, Params};
-pub use road::{Road, SineRoad, WheelInputs};
+pub use road::{Road, RoadTable, SineRoad, WheelInputs};
 pub use seats::{Seat, Seats};

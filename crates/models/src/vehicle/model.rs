@@ -12,9 +12,9 @@
 use num_dual::{Dual64, DualNum};
 use ridechaos_core::{Linearized, System};
 
-use super::lanes::Lanes;
+use super::equations::Coefficients;
 use super::params::{ParamError, Params};
-use super::road::{Road, SineRoad};
+use super::road::{Road, RoadTable, SineRoad, WheelInputs};
 use super::seats::{Seat, Seats};
 use super::trig;
 
@@ -149,7 +149,8 @@ pub struct FullVehicle<R: Road = SineRoad> {
     dof: usize,
     passengers: Vec<Passenger>,
     corners: [Corner; 4],
-    lanes: Option<Lanes>,
+    coefficients: Coefficients<f64>,
+    road_table: Option<RoadTable>,
 }
 
 /// The paper's model: the full vehicle on the sinusoidal road.
@@ -252,9 +253,7 @@ impl<R: Road> FullVehicle<R> {
                 unsprung_mass: m_u,
             }
         });
-        let lanes = specialise
-            .then(|| lanes(params, &passengers, &corners))
-            .flatten();
+        let coefficients = coefficients(params, &passengers, &corners);
         Ok(FullVehicle {
             params: *params,
             seats,
@@ -262,7 +261,8 @@ impl<R: Road> FullVehicle<R> {
             dof: seats.dof(),
             passengers,
             corners,
-            lanes,
+            coefficients,
+            road_table: None,
         })
     }
 
@@ -321,13 +321,41 @@ impl<R: Road> FullVehicle<R> {
             .map(|i| i + offset)
     }
 
+    /// Tabulate the road's inputs at the stage times of RK4 with `steps_per_period` steps
+    /// per forcing period (step ends and midpoints), when the road is periodic; returns
+    /// whether it did. Every other time still evaluates the road directly.
+    pub fn tabulate_road(&mut self, steps_per_period: u64) -> bool {
+        let stages = usize::try_from(steps_per_period.saturating_mul(2)).unwrap_or(0);
+        self.road_table = RoadTable::new(&self.road, stages);
+        self.road_table.is_some()
+    }
+
+    /// Whether the road's inputs come from a table on the stage times.
+    pub fn road_is_tabulated(&self) -> bool {
+        self.road_table.is_some()
+    }
+
+    /// The road inputs at `t`: tabulated when `t` is a tabulated stage time.
+    #[inline(always)]
+    pub fn road_inputs(&self, t: f64) -> WheelInputs {
+        match self.road_table.as_ref().and_then(|table| table.inputs(t)) {
+            Some(inputs) => *inputs,
+            None => self.road.inputs(t),
+        }
+    }
+
+    /// The constants of the real right-hand side.
+    pub(super) fn coefficients(&self) -> &Coefficients<f64> {
+        &self.coefficients
+    }
+
     /// The right-hand side for a real or dual state.
     #[inline(always)]
     fn derivative<T: Scalar>(&self, t: f64, y: &[T; STATE_LEN]) -> [T; STATE_LEN] {
         let p = &self.params;
         let np = self.passengers.len();
         let dof = self.dof;
-        let road = self.road.inputs(t);
+        let road = self.road_inputs(t);
         let zero = T::from(0.0);
         // Fixed-size views of the body and wheel coordinates: constant indices from here on.
         let (positions, velocities) = y.split_at(dof);
@@ -399,15 +427,10 @@ impl<R: Road> FullVehicle<R> {
         out
     }
 
-    /// `f(t, y)` by the scalar reference path (the one the Jacobian uses), whatever the
-    /// lane layout; for checking the fast path.
+    /// `f(t, y)` by the generic scalar reference path (the one the Jacobian uses); the fast
+    /// path of [`System::rhs`] gives the same bits.
     pub fn rhs_reference(&self, t: f64, y: &VehicleState) -> VehicleState {
         self.derivative(t, y)
-    }
-
-    /// Whether [`System::rhs`] takes the lane-parallel path.
-    pub fn uses_lanes(&self) -> bool {
-        self.lanes.is_some()
     }
 
     /// Accelerations (m/s^2, rad/s^2) of the `dof` coordinates at `(t, y)`.
@@ -446,48 +469,45 @@ impl<R: Road> FullVehicle<R> {
     }
 }
 
-/// The lane layout of a model, when front and rear share their spring laws.
-fn lanes(params: &Params, passengers: &[Passenger], corners: &[Corner; 4]) -> Option<Lanes> {
-    let (s0, t0) = (corners[0].suspension.power, corners[0].tyre.power);
-    if !corners
-        .iter()
-        .all(|c| c.suspension.power == s0 && c.tyre.power == t0)
-    {
-        return None;
-    }
-    let corner = |f: &dyn Fn(&Corner) -> f64| wide::f64x4::new(corners.map(|c| f(&c)));
+/// The constants of the real right-hand side.
+fn coefficients(
+    params: &Params,
+    passengers: &[Passenger],
+    corners: &[Corner; 4],
+) -> Coefficients<f64> {
+    let corner = |f: &dyn Fn(&Corner) -> f64| corners.map(|c| f(&c));
     let seat = |f: &dyn Fn(&Passenger) -> f64| {
         let mut lanes = [0.0; 4];
         for (lane, p) in lanes.iter_mut().zip(passengers) {
             *lane = f(p);
         }
-        wide::f64x4::new(lanes)
+        lanes
     };
-    Some(Lanes {
-        corner_x: corner(&|c| c.x),
-        corner_y: corner(&|c| c.y),
-        suspension_coefficient: corner(&|c| c.suspension.coefficient),
-        suspension_deflection: corner(&|c| c.suspension.static_deflection),
-        suspension_power: s0,
-        damping_rebound: corner(&|c| c.damping_rebound),
-        damping_compression: corner(&|c| c.damping_compression),
-        tyre_coefficient: corner(&|c| c.tyre.coefficient),
-        tyre_deflection: corner(&|c| c.tyre.static_deflection),
-        tyre_power: t0,
-        tyre_damping: corner(&|c| c.tyre_damping),
-        inv_unsprung_mass: corner(&|c| 1.0 / c.unsprung_mass),
+    Coefficients {
+        seats: passengers.len(),
         seat_x: seat(&|p| p.x),
         seat_y: seat(&|p| p.y),
         seat_stiffness: seat(&|p| p.stiffness),
         seat_damping: seat(&|p| p.damping),
         seat_inv_mass: seat(&|p| 1.0 / p.mass),
         seat_weight: seat(&|p| p.mass * params.g),
-        seats: passengers.len(),
+        corner_x: corner(&|c| c.x),
+        corner_y: corner(&|c| c.y),
+        suspension_coefficient: corner(&|c| c.suspension.coefficient),
+        suspension_deflection: corner(&|c| c.suspension.static_deflection),
+        suspension_power: corners.map(|c| c.suspension.power),
+        damping_rebound: corner(&|c| c.damping_rebound),
+        damping_compression: corner(&|c| c.damping_compression),
+        tyre_coefficient: corner(&|c| c.tyre.coefficient),
+        tyre_deflection: corner(&|c| c.tyre.static_deflection),
+        tyre_power: corners.map(|c| c.tyre.power),
+        tyre_damping: corner(&|c| c.tyre_damping),
+        inv_unsprung_mass: corner(&|c| 1.0 / c.unsprung_mass),
         inv_m_s: 1.0 / params.m_s,
         inv_i_phi: 1.0 / params.i_phi,
         inv_i_theta: 1.0 / params.i_theta,
         g: params.g,
-    })
+    }
 }
 
 impl<R: Road> System for FullVehicle<R> {
@@ -502,16 +522,9 @@ impl<R: Road> System for FullVehicle<R> {
 
     #[inline(always)]
     fn rhs_into(&self, t: f64, y: &VehicleState, out: &mut VehicleState) {
-        match &self.lanes {
-            Some(lanes) => {
-                // Slots beyond the active ones are zero in every state of this model.
-                for x in out.iter_mut().skip(2 * self.dof) {
-                    *x = 0.0;
-                }
-                lanes.derivative_into(&self.road.inputs(t), y, out)
-            }
-            None => *out = self.derivative(t, y),
-        }
+        let road = self.road_inputs(t);
+        self.coefficients
+            .derivative_into(&road.height, &road.rate, y, out)
     }
 
     fn dim(&self) -> usize {

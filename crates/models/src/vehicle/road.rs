@@ -71,9 +71,88 @@ impl Road for SineRoad {
     }
 }
 
+/// The inputs of a periodic road at equally spaced times of its period, computed once: with
+/// a fixed step that divides the period, every stage of every step lands on one of them, so
+/// the trigonometry leaves the hot path. Times off the grid are not in the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadTable {
+    /// Table entries per second (`stages / period`).
+    rate: f64,
+    /// Inputs at `t = k period / stages`, `k = 0..stages`.
+    inputs: Vec<WheelInputs>,
+}
+
+impl RoadTable {
+    /// The inputs of `road` at `stages` equally spaced times of its period; `None` for a
+    /// road that is not periodic (or no stages).
+    pub fn new<R: Road + ?Sized>(road: &R, stages: usize) -> Option<RoadTable> {
+        let period = road.period()?;
+        if stages == 0 || !(period.is_finite() && period > 0.0) {
+            return None;
+        }
+        let inputs = (0..stages)
+            .map(|k| road.inputs(k as f64 * period / stages as f64))
+            .collect();
+        Some(RoadTable {
+            rate: stages as f64 / period,
+            inputs,
+        })
+    }
+
+    /// The tabulated inputs at `t` (s) when `t` lies on the table's time grid (to a
+    /// millionth of its spacing), `None` otherwise.
+    #[inline(always)]
+    pub fn inputs(&self, t: f64) -> Option<&WheelInputs> {
+        let u = t * self.rate;
+        // Nearest integer by adding and removing 1.5 * 2^52 (no library call); |u| < 2^51.
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        let k = (u + SHIFT) - SHIFT;
+        if (u - k).abs() > 1e-6 || u.abs() >= 2f64.powi(51) {
+            return None;
+        }
+        let n = self.inputs.len() as i64;
+        self.inputs.get((k as i64).rem_euclid(n) as usize)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table_holds_the_direct_values_and_only_on_its_grid() {
+        let road = SineRoad::new(0.05, 2.5, 9.0, 35.0);
+        let table = RoadTable::new(&road, 400).unwrap();
+        let dt = 0.4 / 400.0;
+        for &k in &[0u64, 1, 199, 399, 400, 12_345, 4_000_001] {
+            let t = k as f64 * dt;
+            let tab = table.inputs(t).expect("on the grid");
+            let direct = road.inputs((k % 400) as f64 * 0.4 / 400.0);
+            assert_eq!(tab, &direct, "stage {k}");
+            // Direct evaluation far from t = 0 carries the rounding of the phase freq * t
+            // (up to 1e4 cycles here, an ulp of 2e-12 cycles: 1e-12 of amp * 2 pi).
+            let far = road.inputs(t);
+            for i in 0..4 {
+                assert!((tab.height[i] - far.height[i]).abs() < 2e-12);
+                assert!((tab.rate[i] - far.rate[i]).abs() < 2e-11);
+            }
+        }
+        assert!(table.inputs(0.3 * dt).is_none());
+        assert!(table.inputs(1e6 + 0.5 * dt).is_none());
+        struct Flat;
+        impl Road for Flat {
+            fn inputs(&self, _: f64) -> WheelInputs {
+                WheelInputs {
+                    height: [0.0; 4],
+                    rate: [0.0; 4],
+                }
+            }
+            fn period(&self) -> Option<f64> {
+                None
+            }
+        }
+        assert!(RoadTable::new(&Flat, 400).is_none());
+    }
 
     #[test]
     fn matches_the_direct_formulas() {

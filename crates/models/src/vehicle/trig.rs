@@ -2,6 +2,8 @@
 //! quadrant-reduced polynomial for the road phase. Both agree with `f64::sin_cos` to a few
 //! ulps (tested), and cost a fraction of two library calls.
 
+use ridechaos_core::lanes::Lane;
+
 use super::model::Scalar;
 
 /// Angles up to this magnitude (rad) use the series; larger ones call the library.
@@ -19,6 +21,58 @@ pub fn sin_cos<T: Scalar>(x: T) -> (T, T) {
         x * horner(x2, &SMALL_SIN_SERIES),
         horner(x2, &SMALL_COS_SERIES),
     )
+}
+
+/// [`sin_cos`] lane by lane for real lanes: the same operations in the same order, so each
+/// lane has the bits [`sin_cos`] gives its value.
+#[inline(always)]
+pub fn sin_cos_lanes<T: Lane>(x: T) -> (T, T) {
+    if T::LANES == 1 && x.any_above(SERIES_LIMIT) {
+        return (x.map(f64::sin), x.map(f64::cos));
+    }
+    let x2 = x * x;
+    let sin = x * estrin_lanes(x2, &SMALL_SIN_SERIES);
+    let cos = estrin_lanes(x2, &SMALL_COS_SERIES);
+    if T::LANES > 1 && x.any_above(SERIES_LIMIT) {
+        let library = |k: usize, f: fn(f64) -> f64, series: T| {
+            let v = x.lane(k);
+            if v.abs() > SERIES_LIMIT {
+                f(v)
+            } else {
+                series.lane(k)
+            }
+        };
+        return (
+            T::from_lanes(|k| library(k, f64::sin, sin)),
+            T::from_lanes(|k| library(k, f64::cos, cos)),
+        );
+    }
+    (sin, cos)
+}
+
+/// [`horner`] (Estrin's scheme) for real lanes, in the same order.
+#[inline(always)]
+fn estrin_lanes<T: Lane, const K: usize>(z: T, c: &[f64; K]) -> T {
+    let mut terms = [T::splat(0.0); K];
+    for (t, &ck) in terms.iter_mut().zip(c) {
+        *t = T::splat(ck);
+    }
+    let mut n = K;
+    let mut power = z;
+    while n > 1 {
+        let half = n.div_ceil(2);
+        for i in 0..half {
+            let low = terms[2 * i];
+            terms[i] = if 2 * i + 1 < n {
+                low + terms[2 * i + 1] * power
+            } else {
+                low
+            };
+        }
+        n = half;
+        power = power * power;
+    }
+    terms[0]
 }
 
 /// Taylor coefficients of `sin x / x` through `x^10 / 11!`: for |x| <= 0.3 the first

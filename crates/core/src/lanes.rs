@@ -1,0 +1,283 @@
+//! Lanes across independent copies of a problem: [`Pack`] holds one `f64` per copy and
+//! [`Bundle`] holds `L` states advanced in lock-step by the ordinary integrators.
+//!
+//! Lane arithmetic is element by element, with the same IEEE operations in the same order as
+//! on a single `f64` (no fused multiply-add, no reduction across lanes), so each lane of a
+//! computation written for any [`Lane`] type reproduces the single-copy result bit for bit,
+//! whatever the lane count or the instruction set the compiler vectorises it with.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use crate::state::State;
+
+/// A real number or a pack of independent real numbers (one per lane).
+pub trait Lane:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Number of lanes.
+    const LANES: usize;
+    /// Every lane equal to `x`.
+    fn splat(x: f64) -> Self;
+    /// Lane `k`.
+    fn lane(self, k: usize) -> f64;
+    /// Lane by lane `|x|`.
+    fn abs(self) -> Self;
+    /// Lane by lane square root.
+    fn sqrt(self) -> Self;
+    /// Lane by lane `if self >= 0 { a } else { b }` (NaN takes `b`).
+    fn select_nonnegative(self, a: Self, b: Self) -> Self;
+    /// Lane by lane `if |self| < limit { 0 } else { value }` (NaN takes `value`).
+    fn zero_where_below(self, limit: f64, value: Self) -> Self;
+    /// Whether `|x| > limit` in some lane.
+    fn any_above(self, limit: f64) -> bool;
+    /// Lane by lane `f`.
+    fn map(self, f: impl Fn(f64) -> f64) -> Self;
+    /// Lane `k` equal to `f(k)`.
+    fn from_lanes(f: impl Fn(usize) -> f64) -> Self;
+}
+
+impl Lane for f64 {
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn select_nonnegative(self, a: Self, b: Self) -> Self {
+        if self >= 0.0 {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn zero_where_below(self, limit: f64, value: Self) -> Self {
+        if f64::abs(self) < limit {
+            0.0
+        } else {
+            value
+        }
+    }
+    #[inline(always)]
+    fn any_above(self, limit: f64) -> bool {
+        f64::abs(self) > limit
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        f(self)
+    }
+    #[inline(always)]
+    fn from_lanes(f: impl Fn(usize) -> f64) -> Self {
+        f(0)
+    }
+}
+
+/// `L` independent `f64` values, one per lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
+pub struct Pack<const L: usize>(pub [f64; L]);
+
+impl<const L: usize> Pack<L> {
+    #[inline(always)]
+    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        Pack(std::array::from_fn(|k| f(self.0[k], other.0[k])))
+    }
+}
+
+macro_rules! lane_op {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl<const L: usize> $trait for Pack<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, other: Self) -> Self {
+                self.zip(other, |a, b| a $op b)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+impl<const L: usize> Neg for Pack<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Pack(self.0.map(|a| -a))
+    }
+}
+
+impl<const L: usize> Lane for Pack<L> {
+    const LANES: usize = L;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Pack([x; L])
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> f64 {
+        self.0[k]
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Pack(self.0.map(f64::abs))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Pack(self.0.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn select_nonnegative(self, a: Self, b: Self) -> Self {
+        Pack(std::array::from_fn(|k| {
+            if self.0[k] >= 0.0 {
+                a.0[k]
+            } else {
+                b.0[k]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn zero_where_below(self, limit: f64, value: Self) -> Self {
+        Pack(std::array::from_fn(|k| {
+            if self.0[k].abs() < limit {
+                0.0
+            } else {
+                value.0[k]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn any_above(self, limit: f64) -> bool {
+        self.0.iter().fold(false, |any, x| any | (x.abs() > limit))
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        Pack(self.0.map(f))
+    }
+    #[inline(always)]
+    fn from_lanes(f: impl Fn(usize) -> f64) -> Self {
+        Pack(std::array::from_fn(f))
+    }
+}
+
+/// `L` states of `N` components advanced in lock-step, stored component-major (component
+/// `i` of every lane is contiguous), so that the integrators' component-wise linear
+/// combinations act on every lane at once.
+///
+/// The divergence check of the integration loop passes while any lane is bounded: a lane
+/// that diverges (its values may become infinite or NaN) never affects the others, and
+/// [`crate::simulation::simulate_lanes`] reports it as diverged on its own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bundle<const N: usize, const L: usize>(pub [[f64; L]; N]);
+
+impl<const N: usize, const L: usize> Bundle<N, L> {
+    /// Lanes `states[k]`; lanes beyond `states.len()` repeat the last state.
+    pub fn from_lanes(states: &[[f64; N]]) -> Self {
+        let last = states.len().saturating_sub(1);
+        Bundle(std::array::from_fn(|i| {
+            std::array::from_fn(|k| states.get(k).map_or(states[last][i], |s| s[i]))
+        }))
+    }
+
+    /// The state of lane `k`.
+    #[inline]
+    pub fn lane(&self, k: usize) -> [f64; N] {
+        std::array::from_fn(|i| self.0[i][k])
+    }
+
+    /// Component `i` of every lane.
+    #[inline(always)]
+    pub fn component(&self, i: usize) -> Pack<L> {
+        Pack(self.0[i])
+    }
+
+    /// Whether every component of lane `k` is finite and at most `bound` in magnitude.
+    #[inline]
+    pub fn lane_is_bounded_by(&self, k: usize, bound: f64) -> bool {
+        self.0.iter().fold(true, |ok, c| ok & (c[k].abs() <= bound))
+    }
+}
+
+impl<const N: usize, const L: usize> State for Bundle<N, L> {
+    #[inline]
+    fn zero() -> Self {
+        Bundle([[0.0; L]; N])
+    }
+    #[inline]
+    fn as_slice(&self) -> &[f64] {
+        self.0.as_flattened()
+    }
+    #[inline]
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        self.0.as_flattened_mut()
+    }
+    #[inline]
+    fn add_scaled(&self, a: f64, x: &Self) -> Self {
+        Bundle(std::array::from_fn(|i| {
+            std::array::from_fn(|k| self.0[i][k] + a * x.0[i][k])
+        }))
+    }
+    /// Bounded while any lane is: lanes diverge on their own.
+    #[inline]
+    fn is_bounded_by(&self, bound: f64) -> bool {
+        let mut bounded = [true; L];
+        for component in &self.0 {
+            for (ok, v) in bounded.iter_mut().zip(component) {
+                *ok &= v.abs() <= bound;
+            }
+        }
+        bounded.iter().any(|&ok| ok)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_are_independent_and_match_scalar_bits() {
+        let a = Pack([1.5, -2.0, f64::NAN, 0.1]);
+        let b = Pack([0.3, 7.0, 1.0, 3.0]);
+        let c = (a * b + a) / b - a.sqrt();
+        for k in [0, 1, 3] {
+            let (x, y) = (a.0[k], b.0[k]);
+            let expect = (x * y + x) / y - x.sqrt();
+            assert_eq!(c.0[k].to_bits(), expect.to_bits(), "lane {k}");
+        }
+        assert!(c.0[2].is_nan());
+        let s = Pack([1.0, -1.0, f64::NAN, 0.0]).select_nonnegative(Pack::splat(1.0), b);
+        assert_eq!(
+            s.0.map(f64::to_bits),
+            [1.0, 7.0, 1.0, 1.0].map(f64::to_bits)
+        );
+    }
+
+    #[test]
+    fn a_bundle_stays_bounded_while_one_lane_is() {
+        let mut x = Bundle::<2, 3>::from_lanes(&[[1.0, 2.0], [3.0, 4.0]]);
+        assert_eq!(x.lane(2), [3.0, 4.0]);
+        x.0[1][0] = f64::NAN;
+        x.0[0][1] = 1e12;
+        assert!(!x.lane_is_bounded_by(0, 1e10) && !x.lane_is_bounded_by(1, 1e10));
+        assert!(x.is_bounded_by(1e10));
+        x.0[0][2] = f64::INFINITY;
+        assert!(!x.is_bounded_by(1e10));
+    }
+}

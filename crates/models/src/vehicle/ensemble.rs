@@ -1,0 +1,246 @@
+//! Several vehicles advanced in lock-step, one per SIMD lane: the ordinary integrators on a
+//! [`Bundle`] of states, with the right-hand side of `equations.rs` evaluated on
+//! [`Pack`]s. Each lane computes exactly what the vehicle computes alone (same operations,
+//! same order), so the results do not depend on the lane width or on the instruction set.
+
+use ridechaos_core::integrate::Integrator;
+use ridechaos_core::lanes::{Bundle, Lane, Pack};
+use ridechaos_core::simulation::{simulate_from, simulate_lanes, time_scale, Trajectory, Window};
+use ridechaos_core::{IntegrationError, System};
+
+use super::equations::Coefficients;
+use super::model::{FullVehicle, VehicleState, STATE_LEN};
+use super::road::Road;
+
+/// How many vehicles share one evaluation of the right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LaneWidth {
+    /// One vehicle at a time.
+    One,
+    /// Four lanes.
+    Four,
+    /// Eight lanes.
+    Eight,
+}
+
+impl LaneWidth {
+    /// The widest lanes this processor runs natively: eight with AVX-512, four otherwise.
+    pub fn native() -> LaneWidth {
+        if Isa::detect() == Isa::Avx512 {
+            LaneWidth::Eight
+        } else {
+            LaneWidth::Four
+        }
+    }
+
+    /// Lanes per evaluation.
+    pub fn lanes(self) -> usize {
+        match self {
+            LaneWidth::One => 1,
+            LaneWidth::Four => 4,
+            LaneWidth::Eight => 8,
+        }
+    }
+}
+
+/// The vector instructions the right-hand side is compiled for, chosen at run time. The
+/// operations are exactly rounded, so every choice gives the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Isa {
+    Baseline,
+    Avx2,
+    Avx512,
+}
+
+impl Isa {
+    fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Baseline
+    }
+}
+
+/// `L` vehicles sharing seats, spring laws and forcing period, as one system on a
+/// [`Bundle`] of their states.
+pub struct VehicleEnsemble<'a, R: Road, const L: usize> {
+    vehicles: Vec<&'a FullVehicle<R>>,
+    coefficients: Coefficients<Pack<L>>,
+    period: Option<f64>,
+    dim: usize,
+    isa: Isa,
+}
+
+impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
+    /// The ensemble of `vehicles` (1 to `L`; the remaining lanes repeat the last one), or
+    /// `None` when they cannot share lanes: different seats, spring laws or forcing periods.
+    pub fn new(vehicles: &[&'a FullVehicle<R>]) -> Option<Self> {
+        let first = vehicles.first()?;
+        let period = first.forcing_period();
+        let shares = |v: &&FullVehicle<R>| {
+            v.coefficients().lanes_with(first.coefficients())
+                && v.forcing_period().map(f64::to_bits) == period.map(f64::to_bits)
+        };
+        if vehicles.len() > L || !vehicles.iter().all(shares) {
+            return None;
+        }
+        let coefficients: Vec<&Coefficients<f64>> =
+            vehicles.iter().map(|v| v.coefficients()).collect();
+        let last = vehicles[vehicles.len() - 1];
+        Some(VehicleEnsemble {
+            vehicles: (0..L).map(|k| *vehicles.get(k).unwrap_or(&last)).collect(),
+            coefficients: Coefficients::pack(&coefficients),
+            period,
+            dim: first.dim(),
+            isa: Isa::detect(),
+        })
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        height: &[Pack<L>; 4],
+        rate: &[Pack<L>; 4],
+        y: &[Pack<L>; STATE_LEN],
+        out: &mut [Pack<L>; STATE_LEN],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: the instruction set was detected on this processor.
+            match self.isa {
+                Isa::Avx512 => unsafe {
+                    return derivative_avx512(&self.coefficients, height, rate, y, out);
+                },
+                Isa::Avx2 => unsafe {
+                    return derivative_avx2(&self.coefficients, height, rate, y, out);
+                },
+                Isa::Baseline => {}
+            }
+        }
+        self.coefficients.derivative_into(height, rate, y, out)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn derivative_avx512<const L: usize>(
+    c: &Coefficients<Pack<L>>,
+    height: &[Pack<L>; 4],
+    rate: &[Pack<L>; 4],
+    y: &[Pack<L>; STATE_LEN],
+    out: &mut [Pack<L>; STATE_LEN],
+) {
+    c.derivative_into(height, rate, y, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn derivative_avx2<const L: usize>(
+    c: &Coefficients<Pack<L>>,
+    height: &[Pack<L>; 4],
+    rate: &[Pack<L>; 4],
+    y: &[Pack<L>; STATE_LEN],
+    out: &mut [Pack<L>; STATE_LEN],
+) {
+    c.derivative_into(height, rate, y, out)
+}
+
+impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
+    type State = Bundle<STATE_LEN, L>;
+
+    #[inline]
+    fn rhs(&self, t: f64, y: &Self::State) -> Self::State {
+        let mut out = Bundle([[0.0; L]; STATE_LEN]);
+        self.rhs_into(t, y, &mut out);
+        out
+    }
+
+    #[inline]
+    fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
+        let mut height = [Pack::splat(0.0); 4];
+        let mut rate = [Pack::splat(0.0); 4];
+        for (k, vehicle) in self.vehicles.iter().enumerate() {
+            let road = vehicle.road_inputs(t);
+            for j in 0..4 {
+                height[j].0[k] = road.height[j];
+                rate[j].0[k] = road.rate[j];
+            }
+        }
+        let lanes: [Pack<L>; STATE_LEN] = std::array::from_fn(|i| y.component(i));
+        let mut result = [Pack::splat(0.0); STATE_LEN];
+        self.evaluate(&height, &rate, &lanes, &mut result);
+        for (o, r) in out.0.iter_mut().zip(result) {
+            *o = r.0;
+        }
+    }
+
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    fn forcing_period(&self) -> Option<f64> {
+        self.period
+    }
+}
+
+/// Simulate every vehicle from its start over `window`, as [`simulate_from`] from `t = 0`
+/// would one by one, `width` at a time in lanes where consecutive vehicles can share them
+/// (same seats, spring laws and forcing period). The results are the same bytes for every
+/// width.
+pub fn simulate_vehicles<R: Road>(
+    vehicles: &[FullVehicle<R>],
+    integrator: &Integrator,
+    starts: &[VehicleState],
+    window: &Window,
+    width: LaneWidth,
+) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
+    let mut results = Vec::with_capacity(vehicles.len());
+    let mut next = 0;
+    while next < vehicles.len() {
+        let mut end = next + 1;
+        let lanes = width.lanes();
+        while end < vehicles.len() && end - next < lanes {
+            let (a, b) = (&vehicles[next], &vehicles[end]);
+            let same_period = time_scale(a).to_bits() == time_scale(b).to_bits();
+            if !(same_period && a.coefficients().lanes_with(b.coefficients())) {
+                break;
+            }
+            end += 1;
+        }
+        let group: Vec<&FullVehicle<R>> = vehicles[next..end].iter().collect();
+        let starts = &starts[next..end];
+        match width {
+            LaneWidth::Eight if group.len() > 1 => {
+                results.extend(in_lanes::<R, 8>(&group, integrator, starts, window))
+            }
+            LaneWidth::Four | LaneWidth::Eight if group.len() > 1 => {
+                results.extend(in_lanes::<R, 4>(&group, integrator, starts, window))
+            }
+            _ => results.extend(
+                group
+                    .iter()
+                    .zip(starts)
+                    .map(|(v, y0)| simulate_from(*v, integrator, 0.0, *y0, window)),
+            ),
+        }
+        next = end;
+    }
+    results
+}
+
+fn in_lanes<R: Road, const L: usize>(
+    group: &[&FullVehicle<R>],
+    integrator: &Integrator,
+    starts: &[VehicleState],
+    window: &Window,
+) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
+    let ensemble = VehicleEnsemble::<R, L>::new(group).expect("vehicles that share lanes");
+    let y0 = Bundle::from_lanes(starts);
+    simulate_lanes(&ensemble, integrator, 0.0, y0, window, group.len())
+}

@@ -1,0 +1,169 @@
+//! The right-hand side for real states, written once for any [`Lane`] type: `f64` for one
+//! vehicle, [`Pack`](ridechaos_core::lanes::Pack) for several vehicles advanced in
+//! lock-step, one per lane. The operations and their order are those of the generic scalar
+//! reference in `model.rs` (the one the Jacobian uses), so the lanes reproduce one vehicle's
+//! bytes and the fast path reproduces the reference's.
+
+use ridechaos_core::lanes::Lane;
+
+use super::model::{Power, STATE_LEN};
+use super::trig;
+
+/// `sgn(x) |x|^n` lane by lane, as [`Power::signed_pow`] computes it.
+#[inline(always)]
+fn signed_pow<T: Lane>(power: Power, x: T) -> T {
+    match power {
+        Power::Linear => x,
+        Power::OneAndHalf => x.zero_where_below(f64::MIN_POSITIVE, x * x.abs().sqrt()),
+        Power::OneAndQuarter => x.zero_where_below(f64::MIN_POSITIVE, x * x.abs().sqrt().sqrt()),
+        Power::General(n) => x.map(|v| Power::General(n).signed_pow(v)),
+    }
+}
+
+/// The model's constants, one lane per vehicle: seats (occupied first, zero-padded) and
+/// corners (fl, fr, rl, rr). Spring laws are shared by the lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Coefficients<T> {
+    pub seats: usize,
+    pub seat_x: [T; 4],
+    pub seat_y: [T; 4],
+    pub seat_stiffness: [T; 4],
+    pub seat_damping: [T; 4],
+    pub seat_inv_mass: [T; 4],
+    pub seat_weight: [T; 4],
+    pub corner_x: [T; 4],
+    pub corner_y: [T; 4],
+    pub suspension_coefficient: [T; 4],
+    pub suspension_deflection: [T; 4],
+    pub suspension_power: [Power; 4],
+    pub damping_rebound: [T; 4],
+    pub damping_compression: [T; 4],
+    pub tyre_coefficient: [T; 4],
+    pub tyre_deflection: [T; 4],
+    pub tyre_power: [Power; 4],
+    pub tyre_damping: [T; 4],
+    pub inv_unsprung_mass: [T; 4],
+    pub inv_m_s: T,
+    pub inv_i_phi: T,
+    pub inv_i_theta: T,
+    pub g: T,
+}
+
+impl Coefficients<f64> {
+    /// Whether `other` can share lanes with `self`: same seats and spring laws.
+    pub fn lanes_with(&self, other: &Self) -> bool {
+        self.seats == other.seats
+            && self.suspension_power == other.suspension_power
+            && self.tyre_power == other.tyre_power
+    }
+
+    /// The lanes of `vehicles` (which must all share lanes with the first; lanes beyond
+    /// `vehicles.len()` repeat the last).
+    pub fn pack<T: Lane>(vehicles: &[&Coefficients<f64>]) -> Coefficients<T> {
+        let last = vehicles.len() - 1;
+        let of = |k: usize| vehicles[k.min(last)];
+        let one = |f: &dyn Fn(&Coefficients<f64>) -> f64| T::from_lanes(|k| f(of(k)));
+        let four = |f: &dyn Fn(&Coefficients<f64>) -> [f64; 4]| {
+            std::array::from_fn(|j| T::from_lanes(|k| f(of(k))[j]))
+        };
+        let c = vehicles[0];
+        Coefficients {
+            seats: c.seats,
+            seat_x: four(&|c| c.seat_x),
+            seat_y: four(&|c| c.seat_y),
+            seat_stiffness: four(&|c| c.seat_stiffness),
+            seat_damping: four(&|c| c.seat_damping),
+            seat_inv_mass: four(&|c| c.seat_inv_mass),
+            seat_weight: four(&|c| c.seat_weight),
+            corner_x: four(&|c| c.corner_x),
+            corner_y: four(&|c| c.corner_y),
+            suspension_coefficient: four(&|c| c.suspension_coefficient),
+            suspension_deflection: four(&|c| c.suspension_deflection),
+            suspension_power: c.suspension_power,
+            damping_rebound: four(&|c| c.damping_rebound),
+            damping_compression: four(&|c| c.damping_compression),
+            tyre_coefficient: four(&|c| c.tyre_coefficient),
+            tyre_deflection: four(&|c| c.tyre_deflection),
+            tyre_power: c.tyre_power,
+            tyre_damping: four(&|c| c.tyre_damping),
+            inv_unsprung_mass: four(&|c| c.inv_unsprung_mass),
+            inv_m_s: one(&|c| c.inv_m_s),
+            inv_i_phi: one(&|c| c.inv_i_phi),
+            inv_i_theta: one(&|c| c.inv_i_theta),
+            g: one(&|c| c.g),
+        }
+    }
+}
+
+impl<T: Lane> Coefficients<T> {
+    /// `f(t, y)` given the road heights and rates under the tyres at `t`, written into
+    /// `out` (every slot: those beyond `2 dof` are zero).
+    #[inline(always)]
+    pub fn derivative_into(
+        &self,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+    ) {
+        let np = self.seats;
+        let dof = 7 + np;
+        let zero = T::splat(0.0);
+        let q: [T; 7] = std::array::from_fn(|i| y[np + i]);
+        let v: [T; 7] = std::array::from_fn(|i| y[dof + np + i]);
+        let (sin_phi, cos_phi) = trig::sin_cos_lanes(q[1]);
+        let (sin_theta, cos_theta) = trig::sin_cos_lanes(q[2]);
+        let roll_rate = cos_phi * v[1];
+        let pitch_rate = cos_theta * v[2];
+        // Vertical displacement and velocity of the body point (x, y).
+        let point = |x: T, yy: T| {
+            (
+                q[0] + sin_phi * yy - sin_theta * x,
+                v[0] + roll_rate * yy - pitch_rate * x,
+            )
+        };
+        // Generalised forces on the body: heave, sum F y (roll), sum -F x (pitch).
+        let mut heave = zero;
+        let mut roll = zero;
+        let mut pitch = zero;
+        let mut seat_acc = [zero; 4];
+        for s in 0..np.min(4) {
+            let (disp, vel) = point(self.seat_x[s], self.seat_y[s]);
+            let elastic =
+                (y[s] - disp) * self.seat_stiffness[s] + (y[dof + s] - vel) * self.seat_damping[s];
+            seat_acc[s] = -elastic * self.seat_inv_mass[s];
+            let on_body = elastic - self.seat_weight[s];
+            heave = heave + on_body;
+            roll = roll + on_body * self.seat_y[s];
+            pitch = pitch - on_body * self.seat_x[s];
+        }
+        let mut wheel_acc = [zero; 4];
+        for j in 0..4 {
+            let (disp, vel) = point(self.corner_x[j], self.corner_y[j]);
+            let extension_rate = vel - v[3 + j];
+            let damping = extension_rate
+                .select_nonnegative(self.damping_rebound[j], self.damping_compression[j]);
+            let suspension = signed_pow(
+                self.suspension_power[j],
+                disp - q[3 + j] - self.suspension_deflection[j],
+            ) * self.suspension_coefficient[j]
+                + extension_rate * damping;
+            heave = heave - suspension;
+            roll = roll - suspension * self.corner_y[j];
+            pitch = pitch + suspension * self.corner_x[j];
+            let tyre = signed_pow(
+                self.tyre_power[j],
+                q[3 + j] - road_height[j] - self.tyre_deflection[j],
+            ) * self.tyre_coefficient[j]
+                + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
+            wheel_acc[j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
+        }
+        *out = [zero; STATE_LEN];
+        out[..dof].copy_from_slice(&y[dof..2 * dof]);
+        out[dof..dof + np].copy_from_slice(&seat_acc[..np]);
+        out[dof + np] = heave * self.inv_m_s - self.g;
+        out[dof + np + 1] = roll * cos_phi * self.inv_i_phi;
+        out[dof + np + 2] = pitch * cos_theta * self.inv_i_theta;
+        out[dof + np + 3..dof + np + 7].copy_from_slice(&wheel_acc);
+    }
+}

@@ -1,0 +1,136 @@
+//! Vehicles in SIMD lanes give, lane by lane, the bytes each vehicle gives alone.
+
+use ridechaos_core::integrate::Integrator;
+use ridechaos_core::simulation::{simulate_from, Trajectory, Window};
+use ridechaos_core::IntegrationError;
+use ridechaos_models::vehicle::{
+    simulate_vehicles, LaneWidth, Params, Seats, Vehicle, VehicleState, STATE_LEN,
+};
+
+type Outcome = Result<Trajectory<VehicleState>, IntegrationError>;
+
+/// Every byte of a result that a sweep uses.
+fn bits(outcome: &Outcome) -> Vec<u64> {
+    match outcome {
+        Err(IntegrationError::Diverged { t, .. }) => vec![u64::MAX, t.to_bits()],
+        Err(e) => panic!("unexpected {e}"),
+        Ok(t) => t
+            .section
+            .iter()
+            .chain(&t.states)
+            .chain([&t.final_state, &t.min_state, &t.max_state])
+            .flatten()
+            .chain(&t.section_times)
+            .map(|x| x.to_bits())
+            .chain([t.stats.evaluations])
+            .collect(),
+    }
+}
+
+/// A phase sweep with a point that diverges from its start among them.
+fn vehicles(seats: Seats, tabulated: bool) -> (Vec<Vehicle>, Vec<VehicleState>) {
+    let mut vehicles = Vec::new();
+    let mut starts = Vec::new();
+    for i in 0..19 {
+        let params = Params {
+            phase_fr: 20.0 * i as f64,
+            amp: if i == 6 { 0.4 } else { 0.05 },
+            ..Params::default()
+        };
+        let mut vehicle = Vehicle::new(&params, seats).unwrap();
+        if tabulated {
+            assert!(vehicle.tabulate_road(64));
+        }
+        let mut start = [0.0; STATE_LEN];
+        if i == 9 {
+            // Far beyond any physical motion: diverges within a few steps.
+            start[seats.dof()] = 1e9;
+        }
+        vehicles.push(vehicle);
+        starts.push(start);
+    }
+    (vehicles, starts)
+}
+
+#[test]
+fn lanes_reproduce_each_vehicle_alone_whatever_the_width() {
+    let integrator = Integrator::Rk4 {
+        steps_per_period: 64,
+    };
+    let window = Window {
+        transient_periods: 6,
+        kept_periods: 5,
+        samples_per_period: 4,
+        max_step: f64::INFINITY,
+    };
+    for seats in [Seats::all(), Seats::none()] {
+        for tabulated in [false, true] {
+            let (vehicles, starts) = vehicles(seats, tabulated);
+            let alone: Vec<Vec<u64>> = vehicles
+                .iter()
+                .zip(&starts)
+                .map(|(v, y0)| bits(&simulate_from(v, &integrator, 0.0, *y0, &window)))
+                .collect();
+            assert_eq!(alone[9][0], u64::MAX, "the point started far away diverges");
+            assert!(alone.iter().filter(|b| b[0] != u64::MAX).count() >= 17);
+            for width in [LaneWidth::One, LaneWidth::Four, LaneWidth::Eight] {
+                let lanes = simulate_vehicles(&vehicles, &integrator, &starts, &window, width);
+                assert_eq!(lanes.len(), vehicles.len());
+                for (i, (l, a)) in lanes.iter().zip(&alone).enumerate() {
+                    assert!(
+                        bits(l) == *a,
+                        "{seats}, {width:?}, point {i}, table {tabulated}"
+                    );
+                }
+            }
+            // Split between two threads at an odd place: the same bytes again.
+            let halves: Vec<Outcome> = std::thread::scope(|s| {
+                let (a, b) = (vehicles.split_at(7), starts.split_at(7));
+                let first = s.spawn(|| {
+                    simulate_vehicles(a.0, &integrator, b.0, &window, LaneWidth::native())
+                });
+                let second = s.spawn(|| {
+                    simulate_vehicles(a.1, &integrator, b.1, &window, LaneWidth::native())
+                });
+                let mut all = first.join().unwrap();
+                all.extend(second.join().unwrap());
+                all
+            });
+            for (i, (l, a)) in halves.iter().zip(&alone).enumerate() {
+                assert!(bits(l) == *a, "{seats}, two threads, point {i}");
+            }
+        }
+    }
+}
+
+#[test]
+fn vehicles_that_cannot_share_lanes_are_computed_alone() {
+    let integrator = Integrator::default();
+    let window = Window {
+        transient_periods: 2,
+        kept_periods: 2,
+        samples_per_period: 0,
+        max_step: f64::INFINITY,
+    };
+    // Different frequencies (time grids) and spring laws side by side.
+    let vehicles: Vec<Vehicle> = [
+        Params::default(),
+        Params {
+            freq: 2.0,
+            ..Params::default()
+        },
+        Params {
+            n_sf: 1.4,
+            ..Params::default()
+        },
+        Params::default(),
+    ]
+    .iter()
+    .map(|p| Vehicle::new(p, Seats::all()).unwrap())
+    .collect();
+    let starts = vec![[0.0; STATE_LEN]; vehicles.len()];
+    let lanes = simulate_vehicles(&vehicles, &integrator, &starts, &window, LaneWidth::Eight);
+    for ((l, v), y0) in lanes.iter().zip(&vehicles).zip(&starts) {
+        assert!(bits(l) == bits(&simulate_from(v, &integrator, 0.0, *y0, &window)));
+    }
+}
