@@ -185,61 +185,61 @@ impl<const L: usize> Lane for Pack<L> {
 /// that diverges (its values may become infinite or NaN) never affects the others, and
 /// [`crate::simulation::simulate_lanes`] reports it as diverged on its own.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bundle<const N: usize, const L: usize>(pub [[f64; L]; N]);
+pub struct Bundle<const N: usize, const L: usize>(pub [Pack<L>; N]);
 
 impl<const N: usize, const L: usize> Bundle<N, L> {
     /// Lanes `states[k]`; lanes beyond `states.len()` repeat the last state.
     pub fn from_lanes(states: &[[f64; N]]) -> Self {
         let last = states.len().saturating_sub(1);
         Bundle(std::array::from_fn(|i| {
-            std::array::from_fn(|k| states.get(k).map_or(states[last][i], |s| s[i]))
+            Pack(std::array::from_fn(|k| {
+                states.get(k).map_or(states[last][i], |s| s[i])
+            }))
         }))
     }
 
     /// The state of lane `k`.
     #[inline]
     pub fn lane(&self, k: usize) -> [f64; N] {
-        std::array::from_fn(|i| self.0[i][k])
-    }
-
-    /// Component `i` of every lane.
-    #[inline(always)]
-    pub fn component(&self, i: usize) -> Pack<L> {
-        Pack(self.0[i])
+        std::array::from_fn(|i| self.0[i].0[k])
     }
 
     /// Whether every component of lane `k` is finite and at most `bound` in magnitude.
     #[inline]
     pub fn lane_is_bounded_by(&self, k: usize, bound: f64) -> bool {
-        self.0.iter().fold(true, |ok, c| ok & (c[k].abs() <= bound))
+        self.0
+            .iter()
+            .fold(true, |ok, c| ok & (c.0[k].abs() <= bound))
     }
 }
 
 impl<const N: usize, const L: usize> State for Bundle<N, L> {
     #[inline]
     fn zero() -> Self {
-        Bundle([[0.0; L]; N])
+        Bundle([Pack([0.0; L]); N])
     }
     #[inline]
     fn as_slice(&self) -> &[f64] {
-        self.0.as_flattened()
+        // SAFETY: `Pack<L>` is a transparent `[f64; L]`, so `[Pack<L>; N]` is `N * L`
+        // contiguous `f64`s.
+        unsafe { std::slice::from_raw_parts(self.0.as_ptr().cast::<f64>(), N * L) }
     }
     #[inline]
     fn as_mut_slice(&mut self) -> &mut [f64] {
-        self.0.as_flattened_mut()
+        // SAFETY: as in `as_slice`.
+        unsafe { std::slice::from_raw_parts_mut(self.0.as_mut_ptr().cast::<f64>(), N * L) }
     }
     #[inline]
     fn add_scaled(&self, a: f64, x: &Self) -> Self {
-        Bundle(std::array::from_fn(|i| {
-            std::array::from_fn(|k| self.0[i][k] + a * x.0[i][k])
-        }))
+        let a = Pack::splat(a);
+        Bundle(std::array::from_fn(|i| self.0[i] + a * x.0[i]))
     }
     /// Bounded while any lane is: lanes diverge on their own.
     #[inline]
     fn is_bounded_by(&self, bound: f64) -> bool {
         let mut bounded = [true; L];
         for component in &self.0 {
-            for (ok, v) in bounded.iter_mut().zip(component) {
+            for (ok, v) in bounded.iter_mut().zip(&component.0) {
                 *ok &= v.abs() <= bound;
             }
         }
@@ -273,11 +273,11 @@ mod tests {
     fn a_bundle_stays_bounded_while_one_lane_is() {
         let mut x = Bundle::<2, 3>::from_lanes(&[[1.0, 2.0], [3.0, 4.0]]);
         assert_eq!(x.lane(2), [3.0, 4.0]);
-        x.0[1][0] = f64::NAN;
-        x.0[0][1] = 1e12;
+        x.0[1].0[0] = f64::NAN;
+        x.0[0].0[1] = 1e12;
         assert!(!x.lane_is_bounded_by(0, 1e10) && !x.lane_is_bounded_by(1, 1e10));
         assert!(x.is_bounded_by(1e10));
-        x.0[0][2] = f64::INFINITY;
+        x.0[0].0[2] = f64::INFINITY;
         assert!(!x.is_bounded_by(1e10));
     }
 }

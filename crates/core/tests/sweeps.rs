@@ -892,3 +892,81 @@ fn hardening_duffing_jumps_at_different_frequencies_up_and_down() {
     assert_eq!(features.jumps_down, down_jumps);
     assert_eq!(features.bands, bands);
 }
+
+/// [`Jittery`] computing independent points in batches of `size`, with every batch checked
+/// to hold consecutive positions of the visiting order.
+struct Batched {
+    size: usize,
+    inner: Jittery,
+    batches: std::sync::Mutex<Vec<usize>>,
+}
+
+impl PointTask for Batched {
+    type State = f64;
+    type Output = SineOut;
+    type Error = Failure;
+    fn run(&self, p: &Point, start: &f64) -> Result<(SineOut, f64), Failure> {
+        self.inner.run(p, start)
+    }
+    fn batch_size(&self) -> usize {
+        self.size
+    }
+    fn run_batch(&self, points: &[Point], start: &f64) -> Vec<Result<(SineOut, f64), Failure>> {
+        assert!(points.len() <= self.size);
+        self.batches.lock().unwrap().push(points.len());
+        points.iter().map(|p| self.inner.run(p, start)).collect()
+    }
+}
+
+#[test]
+fn batched_independent_points_give_the_unbatched_records() {
+    let sweep = Sweep::new(sine_grid(), Direction::Down, SweepMode::Independent);
+    let whole = run_all(&sweep, &Jittery { fail_at: None }, 3.0);
+    for (size, threads) in [(4, 1), (8, 2), (5, 3)] {
+        let sweep = sweep.with_parallelism(Parallelism::new(threads).unwrap());
+        let task = Batched {
+            size,
+            inner: Jittery { fail_at: None },
+            batches: Default::default(),
+        };
+        assert_eq!(run_all(&sweep, &task, 3.0), whole, "batches of {size}");
+        let batches = task.batches.lock().unwrap();
+        assert_eq!(batches.iter().sum::<usize>(), 61);
+        assert!(batches.iter().filter(|&&n| n < size).count() <= 1);
+
+        // Limited, resumed inside a batch, and failing inside one.
+        let mut first = Collect::new();
+        let control = RunControl {
+            max_points: Some(11),
+            ..RunControl::new()
+        };
+        let report = sweep
+            .run(&task, &3.0, &control, &mut first, &mut ())
+            .unwrap();
+        assert_eq!(report.completed, 11);
+        let control = RunControl {
+            resume: Some(report.resume),
+            ..RunControl::new()
+        };
+        let mut rest = Collect::new();
+        sweep
+            .run(&task, &3.0, &control, &mut rest, &mut ())
+            .unwrap();
+        first.records.extend(rest.records);
+        assert_eq!(first.records, whole);
+        let failing = Batched {
+            size,
+            inner: Jittery { fail_at: Some(25) },
+            batches: Default::default(),
+        };
+        let mut sink =
+            Checked::new(Sweep::new(sine_grid(), Direction::Up, SweepMode::Independent).order());
+        let up = Sweep::new(sine_grid(), Direction::Up, SweepMode::Independent)
+            .with_parallelism(Parallelism::new(threads).unwrap());
+        match up.run(&failing, &0.0, &RunControl::new(), &mut sink, &mut ()) {
+            Err(SweepError::Task { index, .. }) => assert_eq!(index, 25),
+            other => panic!("unexpected {other:?}"),
+        }
+        assert_eq!(indices(&sink.records), (0..25).collect::<Vec<_>>());
+    }
+}

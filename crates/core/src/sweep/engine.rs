@@ -52,6 +52,24 @@ pub trait PointTask<P = super::Point>: Sync {
         point: &P,
         start: &Self::State,
     ) -> Result<(Self::Output, Self::State), Self::Error>;
+
+    /// How many points [`PointTask::run_batch`] takes at once when the points do not carry
+    /// the state (independent mode); 1 computes them one by one.
+    fn batch_size(&self) -> usize {
+        1
+    }
+
+    /// Compute consecutive independent points, each from `start`, in order. A task that
+    /// computes them together (in SIMD lanes) must give every point exactly what
+    /// [`PointTask::run`] gives it, so that the output never depends on the batching.
+    #[allow(clippy::type_complexity)]
+    fn run_batch(
+        &self,
+        points: &[P],
+        start: &Self::State,
+    ) -> Vec<Result<(Self::Output, Self::State), Self::Error>> {
+        points.iter().map(|p| self.run(p, start)).collect()
+    }
 }
 
 /// Receives every finished point, strictly in visiting order, whatever the thread count.
@@ -360,16 +378,46 @@ impl<L: Layout, S: Clone> Work<'_, L, S> {
     {
         let len = self.layout.chain_len();
         let total = self.layout.total();
+        // Independent points are claimed a batch at a time.
+        let batch = if len == 1 {
+            task.batch_size().max(1)
+        } else {
+            1
+        };
         loop {
             if self.halted() {
                 return;
             }
-            let chain = self.next_chain.fetch_add(1, Ordering::Relaxed);
+            let chain = self.next_chain.fetch_add(batch, Ordering::Relaxed);
             let chain_start = chain.saturating_mul(len);
             let start = chain_start.max(self.done);
-            let end = chain_start.saturating_add(len).min(total).min(self.limit);
+            let end = chain_start
+                .saturating_add(len.saturating_mul(batch))
+                .min(total)
+                .min(self.limit);
             if start >= end || self.beyond_failure(start) {
                 return;
+            }
+            if batch > 1 {
+                let points: Vec<L::Point> = (start..end).map(|p| self.layout.point(p)).collect();
+                let results = task.run_batch(&points, initial);
+                for (position, result) in (start..end).zip(results) {
+                    if position > start && self.beyond_failure(position) {
+                        return;
+                    }
+                    let failed = result.is_err();
+                    if failed {
+                        self.failed_at.fetch_min(position, Ordering::Relaxed);
+                    }
+                    if !emit(position, result) && !failed {
+                        self.abort.store(true, Ordering::Relaxed);
+                        return;
+                    }
+                    if failed {
+                        return;
+                    }
+                }
+                continue;
             }
             let mut state = if start > chain_start {
                 self.resume_state

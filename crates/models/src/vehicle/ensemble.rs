@@ -10,7 +10,7 @@ use ridechaos_core::{IntegrationError, System};
 
 use super::equations::Coefficients;
 use super::model::{FullVehicle, VehicleState, STATE_LEN};
-use super::road::Road;
+use super::road::{Road, RoadTable};
 
 /// How many vehicles share one evaluation of the right-hand side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,6 +72,9 @@ impl Isa {
 pub struct VehicleEnsemble<'a, R: Road, const L: usize> {
     vehicles: Vec<&'a FullVehicle<R>>,
     coefficients: Coefficients<Pack<L>>,
+    /// The vehicles' road tables side by side (heights then rates), when every vehicle has
+    /// one on the same time grid.
+    road_table: Option<(&'a RoadTable, Vec<[[Pack<L>; 4]; 2]>)>,
     period: Option<f64>,
     dim: usize,
     isa: Isa,
@@ -93,9 +96,27 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
         let coefficients: Vec<&Coefficients<f64>> =
             vehicles.iter().map(|v| v.coefficients()).collect();
         let last = vehicles[vehicles.len() - 1];
+        let vehicles: Vec<&FullVehicle<R>> =
+            (0..L).map(|k| *vehicles.get(k).unwrap_or(&last)).collect();
+        let tables: Option<Vec<&RoadTable>> = vehicles.iter().map(|v| v.road_table()).collect();
+        let road_table = tables
+            .filter(|t| t.iter().all(|x| x.same_grid(t[0])))
+            .map(|tables| {
+                let entries = (0..tables[0].entries().len())
+                    .map(|i| {
+                        let lane = |k: usize| &tables[k].entries()[i];
+                        [
+                            std::array::from_fn(|j| Pack::from_lanes(|k| lane(k).height[j])),
+                            std::array::from_fn(|j| Pack::from_lanes(|k| lane(k).rate[j])),
+                        ]
+                    })
+                    .collect();
+                (tables[0], entries)
+            });
         Some(VehicleEnsemble {
-            vehicles: (0..L).map(|k| *vehicles.get(k).unwrap_or(&last)).collect(),
+            vehicles,
             coefficients: Coefficients::pack(&coefficients),
+            road_table,
             period,
             dim: first.dim(),
             isa: Isa::detect(),
@@ -156,13 +177,20 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
 
     #[inline]
     fn rhs(&self, t: f64, y: &Self::State) -> Self::State {
-        let mut out = Bundle([[0.0; L]; STATE_LEN]);
+        let mut out = Bundle([Pack::splat(0.0); STATE_LEN]);
         self.rhs_into(t, y, &mut out);
         out
     }
 
     #[inline]
     fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
+        let tabulated = self
+            .road_table
+            .as_ref()
+            .and_then(|(grid, entries)| grid.index(t).map(|i| &entries[i]));
+        if let Some([height, rate]) = tabulated {
+            return self.evaluate(height, rate, &y.0, &mut out.0);
+        }
         let mut height = [Pack::splat(0.0); 4];
         let mut rate = [Pack::splat(0.0); 4];
         for (k, vehicle) in self.vehicles.iter().enumerate() {
@@ -172,12 +200,7 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
                 rate[j].0[k] = road.rate[j];
             }
         }
-        let lanes: [Pack<L>; STATE_LEN] = std::array::from_fn(|i| y.component(i));
-        let mut result = [Pack::splat(0.0); STATE_LEN];
-        self.evaluate(&height, &rate, &lanes, &mut result);
-        for (o, r) in out.0.iter_mut().zip(result) {
-            *o = r.0;
-        }
+        self.evaluate(&height, &rate, &y.0, &mut out.0)
     }
 
     fn dim(&self) -> usize {

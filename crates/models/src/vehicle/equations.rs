@@ -158,9 +158,13 @@ impl<T: Lane> Coefficients<T> {
                 + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
             wheel_acc[j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
         }
+        // Fixed-length blocks written in order, each overwriting the tail of the previous one
+        // (runtime lengths would be library calls): velocities (slots dof..11 of the first
+        // block are overwritten next), seat accelerations (padding lanes are zero), body and
+        // wheel accelerations; slots from 2 dof on stay zero.
         *out = [zero; STATE_LEN];
-        out[..dof].copy_from_slice(&y[dof..2 * dof]);
-        out[dof..dof + np].copy_from_slice(&seat_acc[..np]);
+        out[..11].copy_from_slice(&y[dof..dof + 11]);
+        out[dof..dof + 4].copy_from_slice(&seat_acc);
         out[dof + np] = heave * self.inv_m_s - self.g;
         out[dof + np + 1] = roll * cos_phi * self.inv_i_phi;
         out[dof + np + 2] = pitch * cos_theta * self.inv_i_theta;

@@ -10,6 +10,7 @@
 //! equilibrium. Use [`FullVehicle::index_of`] rather than literal indices.
 
 use num_dual::{Dual64, DualNum};
+use ridechaos_core::integrate::Integrator;
 use ridechaos_core::{Linearized, System};
 
 use super::equations::Coefficients;
@@ -330,6 +331,21 @@ impl<R: Road> FullVehicle<R> {
         self.road_table.is_some()
     }
 
+    /// Tabulate the road for `integrator` when it steps with a fixed step that divides the
+    /// forcing period (RK4, with its steps refined to at most `max_step` s); adaptive
+    /// steps keep the direct evaluation. Returns whether the road is tabulated.
+    pub fn tabulate_road_for(&mut self, integrator: &Integrator, max_step: f64) -> bool {
+        match (*integrator, self.road.period()) {
+            (Integrator::Rk4 { steps_per_period }, Some(period)) => {
+                self.tabulate_road(Integrator::rk4_steps(steps_per_period, period, max_step))
+            }
+            _ => {
+                self.road_table = None;
+                false
+            }
+        }
+    }
+
     /// Whether the road's inputs come from a table on the stage times.
     pub fn road_is_tabulated(&self) -> bool {
         self.road_table.is_some()
@@ -342,6 +358,11 @@ impl<R: Road> FullVehicle<R> {
             Some(inputs) => *inputs,
             None => self.road.inputs(t),
         }
+    }
+
+    /// The road table, when tabulated.
+    pub(super) fn road_table(&self) -> Option<&RoadTable> {
+        self.road_table.as_ref()
     }
 
     /// The constants of the real right-hand side.

@@ -103,6 +103,12 @@ impl RoadTable {
     /// millionth of its spacing), `None` otherwise.
     #[inline(always)]
     pub fn inputs(&self, t: f64) -> Option<&WheelInputs> {
+        self.index(t).map(|k| &self.inputs[k])
+    }
+
+    /// The entry holding time `t` (s), when `t` lies on the time grid.
+    #[inline(always)]
+    pub fn index(&self, t: f64) -> Option<usize> {
         let u = t * self.rate;
         // Nearest integer by adding and removing 1.5 * 2^52 (no library call); |u| < 2^51.
         const SHIFT: f64 = 6_755_399_441_055_744.0;
@@ -110,8 +116,17 @@ impl RoadTable {
         if (u - k).abs() > 1e-6 || u.abs() >= 2f64.powi(51) {
             return None;
         }
-        let n = self.inputs.len() as i64;
-        self.inputs.get((k as i64).rem_euclid(n) as usize)
+        Some((k as i64).rem_euclid(self.inputs.len() as i64) as usize)
+    }
+
+    /// Every entry, in time order.
+    pub fn entries(&self) -> &[WheelInputs] {
+        &self.inputs
+    }
+
+    /// Whether `other` has the same time grid.
+    pub fn same_grid(&self, other: &RoadTable) -> bool {
+        self.rate.to_bits() == other.rate.to_bits() && self.inputs.len() == other.inputs.len()
     }
 }
 

@@ -1,0 +1,88 @@
+//! Wall time of one 1000-period trajectory and of a 121-point phase sweep (500 periods) on
+//! this machine, one vehicle at a time and in lanes. `cargo run --release --example
+//! lanes_speed -p ridechaos-models`.
+
+use std::time::Instant;
+
+use ridechaos_core::integrate::Integrator;
+use ridechaos_core::simulation::{simulate, Window};
+use ridechaos_models::vehicle::{simulate_vehicles, LaneWidth, Params, Seats, Vehicle, STATE_LEN};
+
+fn best(f: &mut dyn FnMut()) -> f64 {
+    (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn main() {
+    let only = std::env::args().nth(1);
+    let integrator = Integrator::default();
+    let long = Window {
+        transient_periods: 0,
+        kept_periods: 1000,
+        samples_per_period: 0,
+        max_step: f64::INFINITY,
+    };
+    for tabulated in [false, true] {
+        if only.is_some() {
+            break;
+        }
+        let mut vehicle = Vehicle::new(&Params::default(), Seats::all()).unwrap();
+        if tabulated {
+            vehicle.tabulate_road(200);
+        }
+        let s = best(&mut || {
+            simulate(&vehicle, &integrator, [0.0; STATE_LEN], &long).unwrap();
+        });
+        println!("trajectory 1000 T, table {tabulated}: {s:.4} s");
+    }
+    let sweep = Window {
+        transient_periods: 300,
+        kept_periods: 200,
+        samples_per_period: 0,
+        max_step: f64::INFINITY,
+    };
+    let vehicles: Vec<Vehicle> = (0..121)
+        .map(|i| {
+            let params = Params {
+                phase_fr: 3.0 * i as f64,
+                ..Params::default()
+            };
+            let mut v = Vehicle::new(&params, Seats::all()).unwrap();
+            v.tabulate_road(200);
+            v
+        })
+        .collect();
+    let starts = vec![[0.0; STATE_LEN]; vehicles.len()];
+    for width in [LaneWidth::One, LaneWidth::Four, LaneWidth::Eight] {
+        if let Some(w) = &only {
+            if *w != width.lanes().to_string() {
+                continue;
+            }
+            // One thread, once: for instruction and cycle counts.
+            let t = Instant::now();
+            let n: usize = std::env::var("POINTS").map_or(24, |s| s.parse().unwrap());
+            simulate_vehicles(&vehicles[..n], &integrator, &starts[..n], &sweep, width);
+            println!(
+                "24 points x 500 T, one thread, {width:?}: {:.3} s",
+                t.elapsed().as_secs_f64()
+            );
+            continue;
+        }
+        let s = best(&mut || {
+            let n = vehicles.len() / 2;
+            std::thread::scope(|scope| {
+                let a = scope.spawn(|| {
+                    simulate_vehicles(&vehicles[..n], &integrator, &starts[..n], &sweep, width)
+                });
+                simulate_vehicles(&vehicles[n..], &integrator, &starts[n..], &sweep, width);
+                a.join().unwrap();
+            });
+        });
+        println!("sweep 121 x 500 T, 2 threads, {width:?}: {s:.3} s");
+    }
+}
