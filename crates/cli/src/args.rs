@@ -2,8 +2,15 @@
 
 use std::path::PathBuf;
 
+use anyhow::Result;
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use ridechaos::output::Output;
+pub use ridechaos::setup::Method;
+use ridechaos::setup::{Setup, SimOptions};
+use ridechaos::system::SystemName;
+use ridechaos_core::sweep::{Direction, Shard, SweepMode};
 
+use crate::bad_input;
 use crate::commands;
 
 /// Simulate nonlinear vehicle ride models and tell, with evidence, whether their vibration
@@ -52,15 +59,6 @@ pub struct ParamsArgs {
     pub json: bool,
 }
 
-/// Integration method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// Fixed-step classical Runge-Kutta.
-    Rk4,
-    /// Adaptive Dormand-Prince 8(5,3).
-    Dop853,
-}
-
 /// Options of every command that simulates.
 #[derive(Debug, Clone, Args)]
 pub struct SimArgs {
@@ -101,4 +99,178 @@ pub struct SimArgs {
     /// Worker threads [default: all cores]; results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+}
+
+impl SimArgs {
+    /// The options as the library takes them.
+    pub fn options(&self) -> SimOptions {
+        SimOptions {
+            config: self.config.clone(),
+            set: self.set.clone(),
+            seats: self.seats.clone(),
+            integrator: self.integrator,
+            steps_per_period: self.steps_per_period,
+            rtol: self.rtol,
+            atol: self.atol,
+            transient: self.transient,
+            periods: self.periods,
+            out: self.out.clone(),
+            json: self.json,
+            threads: self.threads,
+        }
+    }
+
+    /// Read `--config`, apply `--set` and the flags, validate.
+    pub fn setup(&self) -> Result<Setup> {
+        Setup::from_options(&self.options())
+    }
+}
+
+/// The `--system` option.
+#[derive(Debug, Clone, Args)]
+pub struct SystemArgs {
+    /// System analysed. `vehicle` uses --set/--config/--seats as usual; the validation
+    /// systems take their own parameters with --set NAME=VALUE (e.g. --system duffing
+    /// --set gamma=0.28) and have their own default window when --transient, --periods or
+    /// --steps-per-period are not given. The autonomous systems (lorenz, rossler) have no
+    /// forcing period: their time scale T is 1 s, so "periods" are seconds and their
+    /// Poincare section is the state sampled every second.
+    #[arg(long, value_enum, value_name = "NAME", default_value_t = SystemName::Vehicle)]
+    pub system: SystemName,
+}
+
+/// Figure options of commands that write data.
+#[derive(Debug, Clone, Args)]
+pub struct FigureArgs {
+    /// File format of the figure written next to the data.
+    #[arg(long, value_enum, value_name = "FORMAT", default_value_t = FigureFormat::Png)]
+    pub figure_format: FigureFormat,
+    /// Write no figure.
+    #[arg(long)]
+    pub no_figure: bool,
+}
+
+/// Figure file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FigureFormat {
+    Png,
+    Svg,
+}
+
+impl FigureArgs {
+    /// Path of the figure `stem.png` (or `.svg`) in the staged folder, `None` with
+    /// `--no-figure`.
+    pub fn path(&self, output: &Output, stem: &str) -> Result<Option<PathBuf>> {
+        if self.no_figure {
+            return Ok(None);
+        }
+        let extension = match self.figure_format {
+            FigureFormat::Png => "png",
+            FigureFormat::Svg => "svg",
+        };
+        Ok(Some(output.file(&format!("{stem}.{extension}"))?))
+    }
+
+    /// The figure's file name for manifests, `None` with `--no-figure`.
+    pub fn name(&self, stem: &str) -> Option<String> {
+        (!self.no_figure).then(|| match self.figure_format {
+            FigureFormat::Png => format!("{stem}.png"),
+            FigureFormat::Svg => format!("{stem}.svg"),
+        })
+    }
+}
+
+/// Options of every sweep command.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// Coordinates to record, comma separated: `z_s,zu_fl` (a velocity such as `z_s_dot`
+    /// works too).
+    #[arg(
+        long,
+        value_name = "NAME[,NAME...]",
+        value_delimiter = ',',
+        required = true
+    )]
+    pub coord: Vec<String>,
+    /// Also compute the maximal Lyapunov exponent at every point; it then decides between
+    /// quasi-periodic and chaotic (about twice the work per point).
+    #[arg(long)]
+    pub lyapunov: bool,
+    /// Largest integration step in seconds (RK4 takes more steps per period if needed)
+    /// [default: none; frequency-response: 1/280 = 1/(20 x 14 Hz)].
+    #[arg(long, value_name = "S")]
+    pub max_step: Option<f64>,
+    /// Continue the unfinished run of the same command and --out from its staging folder
+    /// `.<out>.partial` (starts afresh when there is none).
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only part i of n (a deterministic block of the visiting order) into --out;
+    /// join the parts with `ridechaos merge`.
+    #[arg(long, value_name = "i/n")]
+    pub shard: Option<String>,
+    /// Stop after computing N points, leaving the staging folder for --resume (for testing
+    /// and for splitting a run into time-limited jobs).
+    #[arg(long, value_name = "N")]
+    pub max_points: Option<usize>,
+}
+
+impl SweepArgs {
+    /// The shard, validated.
+    pub fn shard(&self) -> Result<Shard> {
+        match &self.shard {
+            None => Ok(Shard::WHOLE),
+            Some(text) => text
+                .parse()
+                .map_err(|e: ridechaos_core::sweep::ShardError| bad_input(e.to_string())),
+        }
+    }
+
+    /// The largest step, validated; `default` when not given.
+    pub fn max_step(&self, default: f64) -> Result<f64> {
+        match self.max_step {
+            None => Ok(default),
+            Some(h) if h.is_finite() && h > 0.0 => Ok(h),
+            Some(h) => Err(bad_input(format!(
+                "--max-step {h}: must be a positive number of seconds"
+            ))),
+        }
+    }
+}
+
+/// How the state passes from point to point (`--mode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModeArg {
+    /// Each point starts from the end state of the point visited before it.
+    Continuation,
+    /// Every point starts from the zero state; points run in parallel.
+    Independent,
+}
+
+impl ModeArg {
+    /// The engine's mode.
+    pub fn mode(self) -> SweepMode {
+        match self {
+            ModeArg::Continuation => SweepMode::Continuation,
+            ModeArg::Independent => SweepMode::Independent,
+        }
+    }
+}
+
+/// The order of a sweep (`--direction`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DirectionArg {
+    /// Increasing parameter.
+    Up,
+    /// Decreasing parameter.
+    Down,
+}
+
+impl DirectionArg {
+    /// The engine's direction.
+    pub fn direction(self) -> Direction {
+        match self {
+            DirectionArg::Up => Direction::Up,
+            DirectionArg::Down => Direction::Down,
+        }
+    }
 }

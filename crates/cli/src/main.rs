@@ -5,25 +5,13 @@
 
 mod args;
 mod commands;
-mod output;
-mod reproduce;
-mod setup;
-mod sweeping;
-mod system;
+mod progress;
 
 use std::process::ExitCode;
 
 use clap::Parser;
 
-/// Input the user must fix: exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct BadInput(pub String);
-
-/// Shorthand for a bad-input error.
-pub fn bad_input(message: impl Into<String>) -> anyhow::Error {
-    BadInput(message.into()).into()
-}
+pub use ridechaos::bad_input;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
@@ -31,7 +19,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
-            if err.chain().any(|e| e.downcast_ref::<BadInput>().is_some()) {
+            if ridechaos::is_bad_input(&err) {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)

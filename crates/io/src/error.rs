@@ -171,6 +171,21 @@ pub enum IoError {
         message: String,
     },
 
+    /// A request the caller must change: an unusable output folder, an unfinished run in
+    /// the way, a resumed run with other settings. The message says what to do.
+    #[error("{message}")]
+    Refused {
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+
+    /// A staging folder whose files contradict its journal.
+    #[error("{message}")]
+    Damaged {
+        /// What is wrong.
+        message: String,
+    },
+
     /// JSON (de)serialisation failed.
     #[error("{}: {source}", .path.display())]
     Json {
@@ -179,6 +194,13 @@ pub enum IoError {
         /// The JSON library's reason.
         source: serde_json::Error,
     },
+}
+
+impl IoError {
+    /// Whether the caller must change the request (as opposed to a failure of the system).
+    pub fn is_refusal(&self) -> bool {
+        matches!(self, IoError::Refused { .. })
+    }
 }
 
 /// Shorthand for results of this crate.

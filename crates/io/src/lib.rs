@@ -38,6 +38,9 @@
 //! [`CsvWriter::append`] (flushed after every call) and read back what is already there with
 //! [`read_csv`] to skip finished work; the final summary files go through [`write_atomic`].
 //!
+//! Resumable sweeps stream into a [`Staging`] folder with an append-only journal (see
+//! [`staging`]).
+//!
 //! # Conventions
 //!
 //! - Numbers in CSV: shortest round-trip digits ([`format_f64`]); NaN is `nan`, infinities
@@ -51,6 +54,7 @@ mod error;
 mod manifest;
 mod npy;
 mod output_dir;
+pub mod staging;
 
 pub use crate::csv::{format_f64, parse_csv, parse_f64, read_csv, Cell, CsvTable, CsvWriter};
 pub use crate::error::{IoError, Result};
@@ -59,3 +63,4 @@ pub use crate::manifest::{
 };
 pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray};
 pub use crate::output_dir::{write_atomic, OutputDir};
+pub use crate::staging::{FileSpec, ManifestInfo, Part, PartSink, Rows, Staging, Val};

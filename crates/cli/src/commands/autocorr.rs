@@ -10,9 +10,10 @@ use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Options of `autocorr`.
 ///
@@ -42,7 +43,7 @@ pub struct AutocorrArgs {
 }
 
 pub fn run(args: &AutocorrArgs) -> Result<()> {
-    with_system(&args.sim, args.system.system, Autocorr(args))
+    with_system(&args.sim.options(), args.system.system, Autocorr(args))
 }
 
 struct Autocorr<'a>(&'a AutocorrArgs);

@@ -16,14 +16,16 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
-use crate::setup::Setup;
-use crate::sweeping::{
+use crate::progress::{report_stopped, Bar};
+use ridechaos::sweep::{
     build_grid, check_param, check_points, identity_coords, optional_column, param_label,
-    parse_coords, period_val, read_table, report_stopped, Bar, Coord, DirectionArg, FileSpec,
-    ManifestInfo, ModeArg, PartSink, PointOutcome, PointSettings, Rows, Staging, SweepArgs, Val,
-    VehicleTask,
+    parse_coords, period_val, read_table,
 };
+use ridechaos_core::sweep::PointOutcome;
+use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_models::vehicle::{Coord, VehicleTask};
 
 /// Options of `bifurcation`.
 #[derive(Debug, Args)]
@@ -71,7 +73,7 @@ fn header(names: &[&str]) -> Vec<String> {
 }
 
 pub fn run(args: &BifurcationArgs) -> Result<()> {
-    let setup = Setup::from_args(&args.sim)?;
+    let setup = args.sim.setup()?;
     check_param(&args.param, "--param")?;
     let vehicle = setup.vehicle()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
@@ -90,7 +92,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         .with_shard(shard)
         .map_err(|e| bad_input(e.to_string()))?;
     let max_step = args.sweep.max_step(f64::INFINITY)?;
-    let settings = PointSettings::new(&setup, max_step, args.sweep.lyapunov, 0.0, 0.0);
+    let settings = setup.point_settings(max_step, args.sweep.lyapunov, 0.0, 0.0);
     let identity = json!({
         "command": "bifurcation",
         "param": args.param,
@@ -153,7 +155,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
     }
     let summary = write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
-    let out = staging.commit(ManifestInfo::new(&setup, &settings, &identity))?;
+    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
         print_json(&json!({
             "points": summary["points"],

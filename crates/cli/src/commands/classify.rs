@@ -15,9 +15,10 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, Rate, SystemArgs};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model, Rate};
 
 /// Options of `classify`.
 ///
@@ -49,7 +50,7 @@ pub struct ClassifyArgs {
 
 pub fn run(args: &ClassifyArgs) -> Result<()> {
     with_system(
-        &crate::system::long_window(&args.sim, args.system.system),
+        &ridechaos::system::long_window(&args.sim.options(), args.system.system),
         args.system.system,
         Classify(args),
     )

@@ -22,13 +22,16 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::SweepArgs;
 use crate::bad_input;
-use crate::setup::Setup;
-use crate::sweeping::{
+use crate::progress::{report_stopped, Bar};
+use ridechaos::sweep::{
     build_grid, check_points, config_sets, identity_coords, optional_column, parse_coords,
-    period_val, read_table, report_stopped, Bar, Coord, FileSpec, ManifestInfo, Part, PartSink,
-    PointOutcome, PointSettings, Rows, Staging, SweepArgs, Val, VehicleTask,
+    period_val, read_table,
 };
+use ridechaos_core::sweep::PointOutcome;
+use ridechaos_io::{FileSpec, Part, PartSink, Rows, Staging, Val};
+use ridechaos_models::vehicle::{Coord, VehicleTask};
 
 /// Which sweeps (`--direction`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -125,7 +128,7 @@ fn header(names: &[&str]) -> Vec<String> {
 type Outcome = SweepOutcome<VehicleState, ParamError, IoError>;
 
 pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
-    let mut setup = Setup::from_args(&args.sim)?;
+    let mut setup = args.sim.setup()?;
     let config = args.sim.config.as_deref();
     if args.sim.transient.is_none() && !config_sets(config, "transient") {
         setup.transient = DEFAULT_TRANSIENT;
@@ -174,8 +177,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
     let max_step = args.sweep.max_step(DEFAULT_MAX_STEP)?;
-    let settings = PointSettings::new(
-        &setup,
+    let settings = setup.point_settings(
         max_step,
         args.sweep.lyapunov,
         args.min_transient_s,
@@ -221,7 +223,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
     let mut parts = directions
         .iter()
         .map(|d| staging.part(d.name(), &files, true))
-        .collect::<Result<Vec<Part>>>()?;
+        .collect::<Result<Vec<Part<STATE_LEN>>, _>>()?;
     let total: usize = sweeps.iter().map(Sweep::total).sum();
     let done: usize = parts.iter().map(Part::done).sum();
     let bar = Bar::new(total, done, setup.json);
@@ -238,7 +240,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
             })
         })
         .collect();
-    let run_one = |sweep: &Sweep, part: &mut Part, limit: Option<usize>| -> Outcome {
+    let run_one = |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
         let direction = sweep.direction();
         let coords = &coords;
         let format = move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords);
@@ -285,7 +287,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
     }
     let summary = write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
-    let out = staging.commit(ManifestInfo::new(&setup, &settings, &identity))?;
+    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
         let mut value = summary;
         value["points"] = json!(total);

@@ -11,9 +11,10 @@ use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Options of `lyapunov`.
 ///
@@ -50,7 +51,7 @@ pub struct LyapunovArgs {
 
 pub fn run(args: &LyapunovArgs) -> Result<()> {
     with_system(
-        &crate::system::long_window(&args.sim, args.system.system),
+        &ridechaos::system::long_window(&args.sim.options(), args.system.system),
         args.system.system,
         Lyapunov(args),
     )

@@ -17,14 +17,16 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
-use crate::setup::Setup;
-use crate::sweeping::{
+use crate::progress::{report_stopped, Bar};
+use ridechaos::sweep::{
     build_grid, check_param, check_points, identity_coords, optional_column, param_label,
-    parse_coords, period_val, read_table, report_stopped, Bar, DirectionArg, FileSpec,
-    ManifestInfo, ModeArg, PartSink, PointOutcome, PointSettings, Rows, Staging, SweepArgs, Val,
-    VehicleTask, MAX_SWEEP_POINTS,
+    parse_coords, period_val, read_table, MAX_SWEEP_POINTS,
 };
+use ridechaos_core::sweep::PointOutcome;
+use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_models::vehicle::VehicleTask;
 
 /// Options of `map`.
 #[derive(Debug, Args)]
@@ -80,7 +82,7 @@ pub fn map_header(coords: &[String]) -> Vec<String> {
 }
 
 pub fn run(args: &MapArgs) -> Result<()> {
-    let setup = Setup::from_args(&args.sim)?;
+    let setup = args.sim.setup()?;
     check_param(&args.param, "--param")?;
     check_param(&args.param2, "--param2")?;
     if args.param == args.param2 {
@@ -124,7 +126,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
         .with_parallelism(parallelism)
         .with_shard(shard);
     let max_step = args.sweep.max_step(f64::INFINITY)?;
-    let settings = PointSettings::new(&setup, max_step, args.sweep.lyapunov, 0.0, 0.0);
+    let settings = setup.point_settings(max_step, args.sweep.lyapunov, 0.0, 0.0);
     let names: Vec<String> = coords.iter().map(|c| c.name.clone()).collect();
     let identity = json!({
         "command": "map",
@@ -177,7 +179,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
     staging.assemble("map.csv", &files[0].header, &["map"])?;
     let summary = write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
-    let out = staging.commit(ManifestInfo::new(&setup, &settings, &identity))?;
+    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
         print_json(&json!({
             "cells": report.total,

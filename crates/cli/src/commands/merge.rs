@@ -17,7 +17,8 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::bad_input;
-use crate::sweeping::{write_manifest, ManifestInfo};
+use ridechaos_io::staging::write_manifest;
+use ridechaos_io::ManifestInfo;
 
 /// Options of `merge`.
 #[derive(Debug, Args)]

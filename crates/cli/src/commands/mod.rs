@@ -37,10 +37,4 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// Print a JSON value on stdout.
-/// Print a JSON value on stdout (a closed pipe is not an error).
-pub fn print_json(value: &serde_json::Value) {
-    use std::io::Write;
-    let text = serde_json::to_string_pretty(value).expect("JSON serialises");
-    let _ = writeln!(std::io::stdout(), "{text}");
-}
+pub use ridechaos::output::print_json;

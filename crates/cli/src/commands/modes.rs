@@ -10,9 +10,10 @@ use serde_json::{json, Map, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs, SystemName};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model, SystemName};
 
 /// Options of `modes`.
 ///
@@ -38,7 +39,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             args.system.system.as_str()
         )));
     }
-    with_system(&args.sim, args.system.system, Modes(args))
+    with_system(&args.sim.options(), args.system.system, Modes(args))
 }
 
 struct Modes<'a>(&'a ModesArgs);

@@ -12,8 +12,9 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use crate::args::{FigureArgs, SystemArgs};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Options of `poincare`.
 ///
@@ -89,7 +90,7 @@ fn hyperplane_section<S: Linearized<N>, const N: usize>(
 }
 
 pub fn run(args: &PoincareArgs) -> Result<()> {
-    with_system(&args.sim, args.system.system, Poincare(args))
+    with_system(&args.sim.options(), args.system.system, Poincare(args))
 }
 
 struct Poincare<'a>(&'a PoincareArgs);

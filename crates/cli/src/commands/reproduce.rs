@@ -9,8 +9,7 @@ use clap::Args;
 
 use crate::args::SimArgs;
 use crate::bad_input;
-use crate::reproduce::{self, Request};
-use crate::setup::Setup;
+use ridechaos::reproduce::{self, Request};
 
 /// Options of `reproduce`.
 #[derive(Debug, Args)]
@@ -41,7 +40,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         ));
     }
     let studies = reproduce::select(&args.figure)?;
-    let setup = Setup::from_args(&args.sim)?;
+    let setup = args.sim.setup()?;
     let out = args
         .sim
         .out

@@ -8,10 +8,9 @@ use serde_json::{json, Map, Value};
 use super::print_json;
 use clap::Args;
 
+use crate::args::FigureArgs;
 use crate::args::SimArgs;
-use crate::output::Output;
-use crate::setup::Setup;
-use crate::system::FigureArgs;
+use ridechaos::output::Output;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 
 /// Options of `simulate`.
@@ -33,7 +32,7 @@ pub struct SimulateArgs {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let setup = Setup::from_args(&args.sim)?;
+    let setup = args.sim.setup()?;
     let vehicle = setup.vehicle()?;
     let coord = vehicle
         .index_of(&args.coord)

@@ -12,9 +12,10 @@ use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Spectral estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -59,7 +60,7 @@ pub struct SpectrumArgs {
 }
 
 pub fn run(args: &SpectrumArgs) -> Result<()> {
-    with_system(&args.sim, args.system.system, Spectrum(args))
+    with_system(&args.sim.options(), args.system.system, Spectrum(args))
 }
 
 struct Spectrum<'a>(&'a SpectrumArgs);

@@ -63,6 +63,7 @@ mod grid;
 pub mod jumps;
 mod merge;
 mod plan;
+mod point;
 mod shard;
 
 pub use engine::{
@@ -73,4 +74,5 @@ pub use grid::{Direction, Grid, Grid2, GridError, GridOptions, END_POINT_TOLERAN
 pub use jumps::{HysteresisBand, Jump, ResponseFeatures, Threshold};
 pub use merge::{merge, MergeError};
 pub use plan::{Cell, MapSweep, Parallelism, Point, Sweep, SweepMode, ThreadsError};
+pub use point::{PointOutcome, PointSettings};
 pub use shard::{Shard, ShardError};

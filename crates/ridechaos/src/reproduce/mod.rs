@@ -7,10 +7,17 @@
 //! on the worker threads, the longest first; every figure is deterministic, so the results
 //! do not depend on the thread count.
 
+mod autocorr;
+mod bifurcation;
 pub mod cases;
 pub mod driver;
 pub mod figures;
+mod four_panel;
+mod frequency_response;
+mod lyapunov;
+mod modes;
 pub mod report;
+mod sections;
 pub mod summary;
 
 use std::path::{Path, PathBuf};
@@ -154,9 +161,7 @@ pub fn run(request: Request) -> Result<()> {
                     })
                 })
                 .collect();
-            crate::commands::print_json(
-                &json!({"figures": list, "out": root, "elapsed_s": elapsed}),
-            );
+            crate::output::print_json(&json!({"figures": list, "out": root, "elapsed_s": elapsed}));
         } else {
             eprintln!(
                 "{} figure(s) in {elapsed:.1} s; wrote {}",

@@ -84,3 +84,10 @@ impl Output {
         Ok(self.dir.commit()?)
     }
 }
+
+/// Print a JSON value on stdout (a closed pipe is not an error).
+pub fn print_json(value: &Value) {
+    use std::io::Write;
+    let text = serde_json::to_string_pretty(value).expect("JSON serialises");
+    let _ = writeln!(std::io::stdout(), "{text}");
+}

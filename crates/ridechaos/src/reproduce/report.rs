@@ -659,9 +659,9 @@ fn headline(s: &Value) -> String {
 const METHOD: &str = "
 ## How the studies are run
 
-- One table of figure specifications (`crates/cli/src/reproduce/figures.rs`) run by one
-  driver; every figure folder holds its data CSVs, its PNG figure(s), `summary.json` and
-  `manifest.json`.
+- One table of figure specifications (`crates/ridechaos/src/reproduce/figures.rs`) run by
+  one driver (one file per kind of study); every figure folder holds its data CSVs, its PNG
+  figure(s), `summary.json` and `manifest.json`.
 - Model and parameters: MODEL.md and Table 1 (A = 0.06 m, f = 3.2 Hz, phase_lr = 9 deg,
   phase_fr = 35 deg unless a study changes them), zero initial state, fixed-step RK4 with 200
   steps per forcing period.

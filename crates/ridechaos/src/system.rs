@@ -7,20 +7,19 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, ValueEnum};
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::problems::{Duffing, ForcedLinearOscillator, Lorenz, Rossler, Torus};
 use ridechaos_core::simulation::{time_scale, Window};
 use ridechaos_core::Linearized;
 use serde_json::{json, Map, Value};
 
-use crate::args::SimArgs;
 use crate::bad_input;
 use crate::output::Output;
-use crate::setup::Setup;
+use crate::setup::{Setup, SimOptions};
 
 /// Which system to analyse.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SystemName {
     /// The full-vehicle ride model (parameters from --set, --config and --seats).
     Vehicle,
@@ -112,66 +111,12 @@ fn duffing_parameters(d: Duffing) -> Vec<(&'static str, f64)> {
 pub const VEHICLE_EXPONENT_PERIODS: u64 = 1000;
 
 /// `sim` with the vehicle's long default window for exponent-based commands.
-pub fn long_window(sim: &SimArgs, system: SystemName) -> SimArgs {
+pub fn long_window(sim: &SimOptions, system: SystemName) -> SimOptions {
     let mut sim = sim.clone();
     if system == SystemName::Vehicle && sim.periods.is_none() && sim.config.is_none() {
         sim.periods = Some(VEHICLE_EXPONENT_PERIODS);
     }
     sim
-}
-
-/// The `--system` option.
-#[derive(Debug, Clone, Args)]
-pub struct SystemArgs {
-    /// System analysed. `vehicle` uses --set/--config/--seats as usual; the validation
-    /// systems take their own parameters with --set NAME=VALUE (e.g. --system duffing
-    /// --set gamma=0.28) and have their own default window when --transient, --periods or
-    /// --steps-per-period are not given. The autonomous systems (lorenz, rossler) have no
-    /// forcing period: their time scale T is 1 s, so "periods" are seconds and their
-    /// Poincare section is the state sampled every second.
-    #[arg(long, value_enum, value_name = "NAME", default_value_t = SystemName::Vehicle)]
-    pub system: SystemName,
-}
-
-/// Figure options of commands that write data.
-#[derive(Debug, Clone, Args)]
-pub struct FigureArgs {
-    /// File format of the figure written next to the data.
-    #[arg(long, value_enum, value_name = "FORMAT", default_value_t = FigureFormat::Png)]
-    pub figure_format: FigureFormat,
-    /// Write no figure.
-    #[arg(long)]
-    pub no_figure: bool,
-}
-
-/// Figure file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum FigureFormat {
-    Png,
-    Svg,
-}
-
-impl FigureArgs {
-    /// Path of the figure `stem.png` (or `.svg`) in the staged folder, `None` with
-    /// `--no-figure`.
-    pub fn path(&self, output: &Output, stem: &str) -> Result<Option<PathBuf>> {
-        if self.no_figure {
-            return Ok(None);
-        }
-        let extension = match self.figure_format {
-            FigureFormat::Png => "png",
-            FigureFormat::Svg => "svg",
-        };
-        Ok(Some(output.file(&format!("{stem}.{extension}"))?))
-    }
-
-    /// The figure's file name for manifests, `None` with `--no-figure`.
-    pub fn name(&self, stem: &str) -> Option<String> {
-        (!self.no_figure).then(|| match self.figure_format {
-            FigureFormat::Png => format!("{stem}.png"),
-            FigureFormat::Svg => format!("{stem}.svg"),
-        })
-    }
 }
 
 /// What the rate of a coordinate is, for phase-plane figures.
@@ -358,12 +303,12 @@ pub trait Analysis {
 
 /// Build the system chosen by `system` from `sim` and run `analysis` on it.
 pub fn with_system<A: Analysis>(
-    sim: &SimArgs,
+    sim: &SimOptions,
     system: SystemName,
     analysis: A,
 ) -> Result<A::Output> {
     if system == SystemName::Vehicle {
-        let setup = Setup::from_args(sim)?;
+        let setup = Setup::from_options(sim)?;
         let vehicle = setup.vehicle()?;
         let names = vehicle.state_names();
         return analysis.run::<_, 22, 23>(Model {
@@ -386,7 +331,7 @@ pub fn with_system<A: Analysis>(
     // [integration] table.
     let mut args = sim.clone();
     args.set.clear();
-    let mut setup = Setup::from_args(&args)?;
+    let mut setup = Setup::from_options(&args)?;
     let (transient, periods, steps) = system.default_window();
     if !setup.given.transient {
         setup.transient = transient;

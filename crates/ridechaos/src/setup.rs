@@ -1,7 +1,7 @@
 //! From raw options to a validated setup: parameters, seats, integrator, window.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use ridechaos_core::integrate::Integrator;
@@ -10,8 +10,50 @@ use ridechaos_models::vehicle::{Params, Seats, Vehicle};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-use crate::args::{Method, SimArgs};
+use ridechaos_core::sweep::PointSettings;
+use ridechaos_io::ManifestInfo;
+
 use crate::bad_input;
+
+/// Integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Method {
+    /// Fixed-step classical Runge-Kutta.
+    Rk4,
+    /// Adaptive Dormand-Prince 8(5,3).
+    Dop853,
+}
+
+/// The options every simulating command (and library call) accepts; `None` means the
+/// default (or the `--config` file's value).
+#[derive(Debug, Clone, Default)]
+pub struct SimOptions {
+    /// TOML file with parameters, `seats` and an `[integration]` table.
+    pub config: Option<PathBuf>,
+    /// `NAME=VALUE` parameter overrides, applied after `config`.
+    pub set: Vec<String>,
+    /// Passengers present, e.g. `b,a,c,d`.
+    pub seats: Option<String>,
+    /// Integrator.
+    pub integrator: Option<Method>,
+    /// RK4 steps per forcing period.
+    pub steps_per_period: Option<u32>,
+    /// DOP853 relative tolerance.
+    pub rtol: Option<f64>,
+    /// DOP853 absolute tolerance.
+    pub atol: Option<f64>,
+    /// Forcing periods integrated and discarded.
+    pub transient: Option<u64>,
+    /// Forcing periods recorded.
+    pub periods: Option<u64>,
+    /// Output folder.
+    pub out: Option<PathBuf>,
+    /// JSON summary on stdout.
+    pub json: bool,
+    /// Worker threads.
+    pub threads: Option<usize>,
+}
 
 /// The `[integration]` table of a configuration file.
 #[derive(Debug, Default, Deserialize)]
@@ -50,7 +92,7 @@ pub struct Given {
 
 impl Setup {
     /// Read `--config`, apply `--set` and the flags, validate.
-    pub fn from_args(args: &SimArgs) -> Result<Setup> {
+    pub fn from_options(args: &SimOptions) -> Result<Setup> {
         let mut params = Params::default();
         let mut table = IntegrationTable::default();
         let mut seats_text = None;
@@ -170,6 +212,36 @@ impl Setup {
             "transient_periods": self.transient,
             "kept_periods": self.periods,
         })
+    }
+
+    /// How each point of a sweep is simulated: this setup's integrator and window, with a
+    /// sweep's largest step (s), exponent choice and window minima (s).
+    pub fn point_settings(
+        &self,
+        max_step: f64,
+        lyapunov: bool,
+        min_transient_s: f64,
+        min_window_s: f64,
+    ) -> PointSettings {
+        PointSettings {
+            integrator: self.integrator,
+            transient: self.transient,
+            periods: self.periods,
+            min_transient_s,
+            min_window_s,
+            max_step,
+            lyapunov,
+        }
+    }
+
+    /// What a sweep's manifest records, from this setup.
+    pub fn manifest_info(&self, settings: &PointSettings, sweep: &Value) -> ManifestInfo {
+        ManifestInfo {
+            parameters: self.params_json(),
+            seats: self.seat_letters(),
+            integrator: settings.json(),
+            sweep: sweep.clone(),
+        }
     }
 
     /// Seat letters, for manifests.
