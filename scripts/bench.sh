@@ -1,24 +1,78 @@
 #!/usr/bin/env bash
-# Times the reference studies (release build). Usage: scripts/bench.sh [OUT_DIR]
-# Prints one line per study: wall seconds and the command.
+# Times ridechaos's reference studies next to the yardsticks of ../shared/peer (numba and a
+# plain scalar Rust right-hand side), in one run on this machine, and prints the ratios.
+# Usage: scripts/bench.sh [OUT_DIR]
+#   PEER=path/to/peer (default ../shared/peer)   REPRODUCE=1 also times `reproduce --figure all`
+#   CRITERION=1 also runs `cargo bench -p ridechaos-models --bench vehicle`
+# The machine may be shared: each ridechaos study is the best of REPS runs (default 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-$(mktemp -d)}
 mkdir -p "$out"
+peer=${PEER:-../shared/peer}
+reps=${REPS:-3}
 cargo build --release --locked -q -p ridechaos-cli
 bin=target/release/ridechaos
-run() {
+cores=$(nproc)
+echo "machine: $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)," \
+  "load $(cut -d' ' -f1-3 /proc/loadavg)"
+
+# Best wall time (s) and largest peak RSS (kB) of REPS runs: sets `secs` and `rss`.
+best() {
   local name=$1; shift
-  local start end
-  start=$(date +%s.%N)
-  "$bin" "$@" --out "$out/$name" --json > /dev/null
-  end=$(date +%s.%N)
-  printf '%-22s %7.2f s   ridechaos %s\n' "$name" "$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')" "$*"
+  secs=; rss=0
+  for _ in $(seq "$reps"); do
+    rm -rf "$out/$name"
+    /usr/bin/time -f '%e %M' -o "$out/time" "$bin" "$@" --out "$out/$name" --json > /dev/null
+    read -r s m < "$out/time"
+    secs=$(awk -v a="$s" -v b="${secs:-1e9}" 'BEGIN { print (a < b) ? a : b }')
+    rss=$(( m > rss ? m : rss ))
+  done
+  printf '%-28s %8.2f s  %7d kB   ridechaos %s\n' "$name" "$secs" "$rss" "$*"
 }
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-run lyapunov-default lyapunov --transient 300 --periods 1000
-run figure6-independent bifurcation --param phase_fr --from 0 --to 360 --step 1 \
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+
+peer_out=$("$peer/run.sh" 2>&1)
+echo "$peer_out" | sed 's/^/peer | /'
+numba=$(echo "$peer_out" | grep '^{')
+num() { echo "$numba" | sed -E "s/.*\"$1\": ([0-9.e+-]+).*/\1/"; }
+rhs_ns=$(echo "$peer_out" | sed -nE 's/^rhs: ([0-9.]+) ns\/eval.*/\1/p')
+scalar_traj=$(echo "$peer_out" | sed -nE 's/^rk4 1000 T x 200 steps: median ([0-9.]+) s.*/\1/p')
+
+best trajectory-1000T simulate --transient 0 --periods 1000 --samples-per-period 1 --no-figure
+traj=$secs
+best lyapunov-300+1000T lyapunov --transient 300 --periods 1000
+mle=$secs
+best sweep-121x500T bifurcation --param phase_fr --from 0 --to 360 --step 3 \
   --mode independent --coord z_s --transient 300 --periods 200
-run figure5-continuation frequency-response --from 0.01 --to 10 --step 0.001 \
-  --direction up --coord z_s
-cargo bench -q -p ridechaos-models --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true
+sweep=$secs
+best figure6-361x500T bifurcation --param phase_fr --from 0 --to 360 --step 1 \
+  --mode independent --coord z_s --transient 300 --periods 200
+fig6=$secs; rss361=$rss
+reps=1 best figure6-3601x500T bifurcation --param phase_fr --from 0 --to 360 --step 0.1 \
+  --mode independent --coord z_s --transient 300 --periods 200
+rss3601=$rss
+reps=1 best figure5-up-and-down frequency-response --from 0.01 --to 10 --step 0.001 \
+  --direction both --coord z_s
+fig5=$secs
+if [ "${REPRODUCE:-0}" = 1 ]; then
+  reps=1 best reproduce-all reproduce --figure all
+fi
+
+# The plain scalar bound of the sweep: every RHS at its measured throughput, on all cores.
+bound=$(awk -v ns="$rhs_ns" -v c="$cores" 'BEGIN { print 121 * 500 * 200 * 4 * ns * 1e-9 / c }')
+echo
+echo "ratios (numba or bound / ridechaos; > 1 means ridechaos is faster), target in brackets:"
+printf '  one trajectory 1000 T        %6s x numba %6s x plain scalar   [>= 3 x numba]\n' \
+  "$(ratio "$(num trajectory_1000T_s)" "$traj")" "$(ratio "$scalar_traj" "$traj")"
+printf '  maximal exponent 300+1000 T  %6s x numba (two trajectories)      [>= 3]\n' \
+  "$(ratio "$(num mle_300_1000T_s)" "$mle")"
+printf '  sweep 121 x 500 T            %6s x numba %6s x scalar bound (%.2f s)   [>= 5, > 1]\n' \
+  "$(ratio "$(num sweep_121x500T_s)" "$sweep")" "$(ratio "$bound" "$sweep")" "$bound"
+printf '  figure 6, 361 x 500 T        %6.2f s, %s x numba (121-point sweep scaled by 361/121)   [<= 2.5 s]\n' \
+  "$fig6" "$(ratio "$(awk -v s="$(num sweep_121x500T_s)" 'BEGIN { print s * 361 / 121 }')" "$fig6")"
+printf '  figure 5 up and down         %6.2f s   [<= 10 s]\n' "$fig5"
+printf '  peak RSS 361 / 3601 points   %d / %d kB   [flat]\n' "$rss361" "$rss3601"
+if [ "${CRITERION:-0}" = 1 ]; then
+  cargo bench -q -p ridechaos-models --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true
+fi

@@ -6,7 +6,12 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
 use ridechaos_core::integrate::{Rk4, Stepper};
 use ridechaos_core::{Linearized, System};
-use ridechaos_models::vehicle::{Params, Seats, Vehicle, STATE_LEN};
+use ridechaos_core::integrate::Integrator;
+use ridechaos_core::lanes::Bundle;
+use ridechaos_core::simulation::Window;
+use ridechaos_models::vehicle::{
+    simulate_vehicles, LaneWidth, Params, Seats, Vehicle, VehicleEnsemble, STATE_LEN,
+};
 
 fn moving_state(vehicle: &Vehicle) -> [f64; STATE_LEN] {
     let mut y = [0.0; STATE_LEN];
@@ -53,5 +58,43 @@ fn bench_lyapunov(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, bench_lyapunov);
+/// One right-hand side per lane, and a 16-point phase sweep (20 + 30 periods, tabulated road)
+/// one vehicle at a time and in lanes of 4 and 8.
+fn bench_lanes(c: &mut Criterion) {
+    let vehicles: Vec<Vehicle> = (0..16)
+        .map(|i| {
+            let params = Params {
+                phase_fr: 22.5 * i as f64,
+                ..Params::default()
+            };
+            let mut v = Vehicle::new(&params, Seats::all()).unwrap();
+            v.tabulate_road(200);
+            v
+        })
+        .collect();
+    let eight: Vec<&Vehicle> = vehicles.iter().take(8).collect();
+    let ensemble = VehicleEnsemble::<_, 8>::new(&eight).unwrap();
+    let y = Bundle::<STATE_LEN, 8>::from_lanes(&[moving_state(&vehicles[0])]);
+    c.bench_function("rhs 11-DOF, 8 vehicles in lanes (per call)", |b| {
+        b.iter(|| ensemble.rhs(black_box(0.123), black_box(&y)))
+    });
+    let integrator = Integrator::default();
+    let window = Window {
+        transient_periods: 20,
+        kept_periods: 30,
+        samples_per_period: 0,
+        max_step: f64::INFINITY,
+    };
+    let starts = vec![[0.0; STATE_LEN]; vehicles.len()];
+    let mut group = c.benchmark_group("sweep 16 points x 50 periods");
+    group.sample_size(10);
+    for width in [LaneWidth::One, LaneWidth::Four, LaneWidth::Eight] {
+        group.bench_function(format!("{width:?}"), |b| {
+            b.iter(|| simulate_vehicles(&vehicles, &integrator, &starts, &window, width))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_lyapunov, bench_lanes);
 criterion_main!(benches);
