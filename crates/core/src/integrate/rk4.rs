@@ -26,6 +26,9 @@ pub struct Rk4<X: State> {
     y: [X; 2],
     /// Slopes at the same points; `f[current]` is valid only when `slope_known`.
     f: [X; 2],
+    /// Slopes at the three inner stages, kept between steps so that large states (lanes of
+    /// several copies) are not cleared at every step.
+    stages: [X; 3],
     current: usize,
     slope_known: bool,
     stats: StepStats,
@@ -42,6 +45,7 @@ impl<X: State> Rk4<X> {
             t_prev: t0,
             y: [y0, y0],
             f: [X::zero(), X::zero()],
+            stages: [X::zero(); 3],
             current: 0,
             slope_known: false,
             stats: StepStats::default(),
@@ -77,12 +81,10 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         let full = t + self.h <= t_limit + 1e-9 * self.h;
         let h = if full { self.h } else { t_limit - t };
         let (y, k1) = (&self.y[now], &self.f[now]);
-        let mut k2 = S::State::zero();
-        let mut k3 = S::State::zero();
-        let mut k4 = S::State::zero();
-        system.rhs_into(t + 0.5 * h, &y.add_scaled(0.5 * h, k1), &mut k2);
-        system.rhs_into(t + 0.5 * h, &y.add_scaled(0.5 * h, &k2), &mut k3);
-        system.rhs_into(t + h, &y.add_scaled(h, &k3), &mut k4);
+        let [k2, k3, k4] = &mut self.stages;
+        system.rhs_into(t + 0.5 * h, &y.add_scaled(0.5 * h, k1), k2);
+        system.rhs_into(t + 0.5 * h, &y.add_scaled(0.5 * h, k2), k3);
+        system.rhs_into(t + h, &y.add_scaled(h, k3), k4);
         let c = h / 6.0;
         let [y0, y1] = &mut self.y;
         let (y, y_new) = if now == 0 { (&*y0, y1) } else { (&*y1, y0) };

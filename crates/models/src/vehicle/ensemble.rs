@@ -24,13 +24,10 @@ pub enum LaneWidth {
 }
 
 impl LaneWidth {
-    /// The widest lanes this processor runs natively: eight with AVX-512, four otherwise.
+    /// The width sweeps use: four lanes. Measured on a 2-core AVX-512 Xeon, eight lanes
+    /// (AVX-512) were no faster than four (AVX2), and one vehicle at a time was slowest.
     pub fn native() -> LaneWidth {
-        if Isa::detect() == Isa::Avx512 {
-            LaneWidth::Eight
-        } else {
-            LaneWidth::Four
-        }
+        LaneWidth::Four
     }
 
     /// Lanes per evaluation.
@@ -119,7 +116,11 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
             road_table,
             period,
             dim: first.dim(),
-            isa: Isa::detect(),
+            // 512-bit registers only for 8 lanes; 4 lanes fit 256-bit ones.
+            isa: match Isa::detect() {
+                Isa::Avx512 if L < 8 => Isa::Avx2,
+                isa => isa,
+            },
         })
     }
 
