@@ -272,7 +272,7 @@ mod tests {
     #[test]
     fn a_bundle_stays_bounded_while_one_lane_is() {
         let mut x = Bundle::<2, 3>::from_lanes(&[[1.0, 2.0], [3.0, 4.0]]);
-        assert_eq!(x.lane(2), [3.0, 4.0]);
+        assert_eq!(x.lane(2).map(f64::to_bits), [3.0f64, 4.0].map(f64::to_bits));
         x.0[1].0[0] = f64::NAN;
         x.0[0].0[1] = 1e12;
         assert!(!x.lane_is_bounded_by(0, 1e10) && !x.lane_is_bounded_by(1, 1e10));

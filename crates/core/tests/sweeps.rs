@@ -930,7 +930,7 @@ fn batched_independent_points_give_the_unbatched_records() {
             batches: Default::default(),
         };
         assert_eq!(run_all(&sweep, &task, 3.0), whole, "batches of {size}");
-        let batches = task.batches.lock().unwrap();
+        let batches = task.batches.lock().unwrap().clone();
         assert_eq!(batches.iter().sum::<usize>(), 61);
         assert!(batches.iter().filter(|&&n| n < size).count() <= 1);
 

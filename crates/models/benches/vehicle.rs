@@ -4,11 +4,11 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
-use ridechaos_core::integrate::{Rk4, Stepper};
-use ridechaos_core::{Linearized, System};
 use ridechaos_core::integrate::Integrator;
+use ridechaos_core::integrate::{Rk4, Stepper};
 use ridechaos_core::lanes::Bundle;
 use ridechaos_core::simulation::Window;
+use ridechaos_core::{Linearized, System};
 use ridechaos_models::vehicle::{
     simulate_vehicles, LaneWidth, Params, Seats, Vehicle, VehicleEnsemble, STATE_LEN,
 };

@@ -196,9 +196,11 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
         let mut rate = [Pack::splat(0.0); 4];
         for (k, vehicle) in self.vehicles.iter().enumerate() {
             let road = vehicle.road_inputs(t);
-            for j in 0..4 {
-                height[j].0[k] = road.height[j];
-                rate[j].0[k] = road.rate[j];
+            for (lanes, value) in height.iter_mut().zip(road.height) {
+                lanes.0[k] = value;
+            }
+            for (lanes, value) in rate.iter_mut().zip(road.rate) {
+                lanes.0[k] = value;
             }
         }
         self.evaluate(&height, &rate, &y.0, &mut out.0)
