@@ -10,6 +10,8 @@
 //!   `unit^2 / Hz`; dB relative to `1 unit^2 / Hz`.
 //! - [`lines`]: discrete lines standing above the local median floor, and the broadband
 //!   fraction of the power.
+//! - [`comfort`]: ISO 2631-1 frequency weightings and evaluation values (r.m.s., MTVV, VDV,
+//!   crest factor) with the comfort reactions of Annex C.
 //! - [`autocorr`]: normalised biased autocorrelation `R(k dt)`, `R(0) = 1`, via zero-padded FFT.
 //! - [`zero_one`]: the Gottwald-Melbourne 0-1 test (correlation method) on one sample per
 //!   forcing period: `K` near 0 regular, near 1 chaotic.
@@ -20,6 +22,7 @@
 
 pub mod autocorr;
 pub mod classify;
+pub mod comfort;
 pub mod lines;
 pub mod lyapunov;
 pub mod period;

@@ -5,6 +5,7 @@
 
 use wide::{f64x4, CmpGe};
 
+use super::contact::TyreContact;
 use super::model::{Power, VehicleState};
 use super::road::WheelInputs;
 use super::trig;
@@ -36,6 +37,7 @@ pub(super) struct Lanes {
     pub tyre_deflection: f64x4,
     pub tyre_power: Power,
     pub tyre_damping: f64x4,
+    pub tyre_contact: TyreContact,
     pub inv_unsprung_mass: f64x4,
     pub seat_x: f64x4,
     pub seat_y: f64x4,
@@ -96,6 +98,7 @@ impl Lanes {
             self.tyre_power,
         ) * self.tyre_coefficient
             + (zu_dot - f64x4::new(road.rate)) * self.tyre_damping;
+        let tyre = self.tyre_contact.transmitted_lanes(tyre);
         let wheel_acc = (suspension - tyre) * self.inv_unsprung_mass - splat(self.g);
 
         let body_force = on_body - suspension;

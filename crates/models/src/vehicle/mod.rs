@@ -1,14 +1,21 @@
 //! The nonlinear full-vehicle ride model with passengers (Fakhraei et al., Scientia Iranica B
 //! 24 (2017) 1051-1068): parameters, seats, road and equations of motion.
 
+mod contact;
 mod lanes;
 mod model;
 mod params;
 mod road;
+mod roads;
 mod seats;
 mod trig;
 
-pub use model::{CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN};
+pub use contact::TyreContact;
+pub use model::{CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN};
 pub use params::{ParamError, ParamInfo, Params};
 pub use road::{Road, SineRoad, WheelInputs};
+pub use roads::{
+    AnyRoad, Event, EventShape, MeasuredProfile, Profile, ProfileError, RandomProfile,
+    RandomProfileSpec, TrackPoint, TrackRoad, Tracks, ISO8608_BAND, ISO8608_N0,
+};
 pub use seats::{Seat, Seats};

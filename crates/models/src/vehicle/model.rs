@@ -12,6 +12,7 @@
 use num_dual::{Dual64, DualNum};
 use ridechaos_core::{Linearized, System};
 
+use super::contact::TyreContact;
 use super::lanes::Lanes;
 use super::params::{ParamError, Params};
 use super::road::{Road, SineRoad};
@@ -140,6 +141,19 @@ pub struct CornerStatics {
     pub tyre_deflection: f64,
 }
 
+/// What one corner carries at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct CornerReading {
+    /// Force the road exerts on the tyre (N), positive pushing up (compression).
+    pub tyre_load: f64,
+    /// Its static value (N).
+    pub static_tyre_load: f64,
+    /// Suspension extension about the static deflection (m), positive when extended.
+    pub suspension_travel: f64,
+    /// Whether the tyre is off the road (unilateral contact transmitting no force).
+    pub airborne: bool,
+}
+
 /// The full-vehicle model of the specification, for a road `R`.
 #[derive(Debug, Clone)]
 pub struct FullVehicle<R: Road = SineRoad> {
@@ -149,6 +163,7 @@ pub struct FullVehicle<R: Road = SineRoad> {
     dof: usize,
     passengers: Vec<Passenger>,
     corners: [Corner; 4],
+    tyre_contact: TyreContact,
     lanes: Option<Lanes>,
 }
 
@@ -262,8 +277,23 @@ impl<R: Road> FullVehicle<R> {
             dof: seats.dof(),
             passengers,
             corners,
+            tyre_contact: TyreContact::Bilateral,
             lanes,
         })
+    }
+
+    /// The same model under the tyre contact law `law` (bilateral by default).
+    pub fn with_tyre_contact(mut self, law: TyreContact) -> Self {
+        self.tyre_contact = law;
+        if let Some(lanes) = &mut self.lanes {
+            lanes.tyre_contact = law;
+        }
+        self
+    }
+
+    /// The tyre contact law.
+    pub fn tyre_contact(&self) -> TyreContact {
+        self.tyre_contact
     }
 
     /// The parameters the model was built from.
@@ -381,8 +411,10 @@ impl<R: Road> FullVehicle<R> {
             heave -= suspension;
             roll -= suspension * c.y;
             pitch += suspension * c.x;
-            let tyre = c.tyre.force(q[3 + j] - road.height[j])
-                + (v[3 + j] - road.rate[j]) * c.tyre_damping;
+            let tyre = self.tyre_contact.transmitted(
+                c.tyre.force(q[3 + j] - road.height[j])
+                    + (v[3 + j] - road.rate[j]) * c.tyre_damping,
+            );
             *acc = (suspension - tyre) * (1.0 / c.unsprung_mass) - p.g;
         }
         let mut out = [zero; STATE_LEN];
@@ -415,6 +447,31 @@ impl<R: Road> FullVehicle<R> {
         self.derivative(t, y)[self.dof..2 * self.dof].to_vec()
     }
 
+    /// Tyre load, static tyre load and suspension travel of the corners fl, fr, rl, rr at
+    /// `(t, y)`, by the same force laws as the right-hand side.
+    pub fn corner_readings(&self, t: f64, y: &VehicleState) -> [CornerReading; 4] {
+        let np = self.passengers.len();
+        let dof = self.dof;
+        let road = self.road.inputs(t);
+        let (z_s, phi, theta) = (y[np], y[np + 1], y[np + 2]);
+        let mut out = [CornerReading::default(); 4];
+        for (j, (c, reading)) in self.corners.iter().zip(out.iter_mut()).enumerate() {
+            let iu = np + 3 + j;
+            let tyre = self.tyre_contact.transmitted(
+                c.tyre.force(y[iu] - road.height[j])
+                    + (y[dof + iu] - road.rate[j]) * c.tyre_damping,
+            );
+            let static_load = c.tyre.coefficient * c.tyre.static_deflection.powf(c.tyre.exponent);
+            *reading = CornerReading {
+                tyre_load: -tyre,
+                static_tyre_load: static_load,
+                suspension_travel: z_s + phi.sin() * c.y - theta.sin() * c.x - y[iu],
+                airborne: self.tyre_contact == TyreContact::Unilateral && tyre >= 0.0,
+            };
+        }
+        out
+    }
+
     /// Total mechanical energy (J): kinetic energy plus the potentials of every spring
     /// (measured from the road at time `t`) and of gravity. Conserved when every damper is
     /// zero and the road is flat.
@@ -438,8 +495,16 @@ impl<R: Road> FullVehicle<R> {
         for (j, c) in self.corners.iter().enumerate() {
             let iu = np + 3 + j;
             kinetic += 0.5 * c.unsprung_mass * y[dof + iu].powi(2);
+            let tyre_extension = y[iu] - road.height[j];
+            let lifted = self.tyre_contact == TyreContact::Unilateral
+                && tyre_extension > c.tyre.static_deflection;
+            let tyre_energy = if lifted {
+                0.0
+            } else {
+                c.tyre.energy(tyre_extension)
+            };
             potential += c.suspension.energy(point(c.x, c.y) - y[iu])
-                + c.tyre.energy(y[iu] - road.height[j])
+                + tyre_energy
                 + c.unsprung_mass * p.g * y[iu];
         }
         kinetic + potential
@@ -475,6 +540,7 @@ fn lanes(params: &Params, passengers: &[Passenger], corners: &[Corner; 4]) -> Op
         tyre_deflection: corner(&|c| c.tyre.static_deflection),
         tyre_power: t0,
         tyre_damping: corner(&|c| c.tyre_damping),
+        tyre_contact: TyreContact::Bilateral,
         inv_unsprung_mass: corner(&|c| 1.0 / c.unsprung_mass),
         seat_x: seat(&|p| p.x),
         seat_y: seat(&|p| p.y),
