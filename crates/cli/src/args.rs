@@ -43,6 +43,8 @@ pub enum Command {
     Merge(commands::merge::MergeArgs),
     /// The paper's studies: data, figures and a report per figure.
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Ride comfort (ISO 2631-1) per seat, road holding and suspension travel per corner.
+    Ride(commands::ride::RideArgs),
 }
 
 #[derive(Debug, Args)]
@@ -64,8 +66,10 @@ pub enum Method {
 /// Options of every command that simulates.
 #[derive(Debug, Clone, Args)]
 pub struct SimArgs {
-    /// TOML file with parameters (flat names as for --set), `seats`, and an [integration]
-    /// table (method, steps_per_period, rtol, atol, transient, periods).
+    /// TOML file with parameters (flat names as for --set), `seats`, `tyre_contact`, an
+    /// [integration] table (method, steps_per_period, rtol, atol, transient, periods) and a
+    /// [road] table (profile = spec or list of specs as for --road, csv, speed, seed,
+    /// coherence, duration).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Override one parameter, e.g. --set phase_fr=66 (repeatable; after --config).
@@ -101,4 +105,6 @@ pub struct SimArgs {
     /// Worker threads [default: all cores]; results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub road: crate::road::RoadArgs,
 }

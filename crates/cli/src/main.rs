@@ -7,6 +7,7 @@ mod args;
 mod commands;
 mod output;
 mod reproduce;
+mod road;
 mod setup;
 mod sweeping;
 mod system;

@@ -6,12 +6,13 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::simulation::Window;
-use ridechaos_models::vehicle::{Params, Seats, Vehicle};
+use ridechaos_models::vehicle::{AnyRoad, FullVehicle, Params, Seats, Vehicle};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
 use crate::args::{Method, SimArgs};
 use crate::bad_input;
+use crate::road::{RoadSetup, RoadTable, TRACK_STEPS_PER_SECOND};
 
 /// The `[integration]` table of a configuration file.
 #[derive(Debug, Default, Deserialize)]
@@ -35,6 +36,8 @@ pub struct Setup {
     pub periods: u64,
     pub threads: usize,
     pub json: bool,
+    /// Road and tyre contact law.
+    pub road: RoadSetup,
     /// Which window settings the user gave (flags or `--config`) rather than left to the
     /// defaults, so that a command may choose defaults suited to its system.
     pub given: Given,
@@ -54,11 +57,22 @@ impl Setup {
         let mut params = Params::default();
         let mut table = IntegrationTable::default();
         let mut seats_text = None;
+        let mut road_table = RoadTable::default();
+        let mut tyre_contact = None;
         if let Some(path) = &args.config {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| bad_input(format!("cannot read --config {}: {e}", path.display())))?;
-            apply_config(&text, path, &mut params, &mut table, &mut seats_text)?;
+            let mut tables = ConfigTables {
+                integration: &mut table,
+                road: &mut road_table,
+                seats: &mut seats_text,
+                tyre_contact: &mut tyre_contact,
+            };
+            apply_config(&text, path, &mut params, &mut tables)?;
         }
+        let road = RoadSetup::new(&args.road, &road_table, tyre_contact.as_deref())?;
+        // On a road along the distance the time scale is 1 s: windows count seconds.
+        let along = road.is_along_distance();
         for assignment in &args.set {
             let (name, value) = assignment
                 .split_once('=')
@@ -94,7 +108,7 @@ impl Setup {
         let steps = args
             .steps_per_period
             .or(table.steps_per_period)
-            .unwrap_or(200);
+            .unwrap_or(if along { TRACK_STEPS_PER_SECOND } else { 200 });
         if steps == 0 {
             return Err(bad_input("--steps-per-period must be at least 1"));
         }
@@ -123,10 +137,18 @@ impl Setup {
             params,
             seats,
             integrator,
-            transient: args.transient.or(table.transient).unwrap_or(300),
-            periods: args.periods.or(table.periods).unwrap_or(200),
+            transient: args
+                .transient
+                .or(table.transient)
+                .unwrap_or(if along { 0 } else { 300 }),
+            periods: if along {
+                road.duration_or_default(args.periods.or(table.periods))
+            } else {
+                args.periods.or(table.periods).unwrap_or(200)
+            },
             threads,
             json: args.json,
+            road,
             given: Given {
                 transient: args.transient.or(table.transient).is_some(),
                 periods: args.periods.or(table.periods).is_some(),
@@ -135,9 +157,40 @@ impl Setup {
         })
     }
 
-    /// The vehicle model.
+    /// The vehicle model on the paper's sinusoid, for the commands that need a periodic road.
     pub fn vehicle(&self) -> Result<Vehicle> {
-        Vehicle::new(&self.params, self.seats).map_err(|e| bad_input(e.to_string()))
+        if self.road.is_along_distance() {
+            return Err(bad_input(
+                "this command needs the paper's periodic road; --road/--road-csv roads along the distance work with `simulate` and `ride`",
+            ));
+        }
+        Ok(Vehicle::new(&self.params, self.seats)
+            .map_err(|e| bad_input(e.to_string()))?
+            .with_tyre_contact(self.road.tyre_contact))
+    }
+
+    /// The vehicle for a sweep, whose points build their own models on the paper's road
+    /// with the bilateral tyre law.
+    pub fn sweep_vehicle(&self) -> Result<Vehicle> {
+        if self.road.tyre_contact != ridechaos_models::vehicle::TyreContact::Bilateral {
+            return Err(bad_input(
+                "sweeps use the bilateral tyre law; --tyre-contact unilateral works with the single-run commands",
+            ));
+        }
+        self.vehicle()
+    }
+
+    /// The vehicle model on the chosen road, for the whole window.
+    pub fn vehicle_on_road(&self) -> Result<FullVehicle<AnyRoad>> {
+        let seconds = if self.road.is_along_distance() {
+            (self.transient + self.periods) as f64
+        } else {
+            0.0
+        };
+        let road = self.road.build(&self.params, seconds)?;
+        Ok(FullVehicle::with_road(&self.params, self.seats, road, true)
+            .map_err(|e| bad_input(e.to_string()))?
+            .with_tyre_contact(self.road.tyre_contact))
     }
 
     /// RK4 steps per period (the default sampling of time series).
@@ -169,6 +222,7 @@ impl Setup {
             "integrator": self.integrator,
             "transient_periods": self.transient,
             "kept_periods": self.periods,
+            "road": self.road.json(),
         })
     }
 
@@ -178,12 +232,19 @@ impl Setup {
     }
 }
 
+/// The non-parameter entries of a configuration file.
+struct ConfigTables<'a> {
+    integration: &'a mut IntegrationTable,
+    road: &'a mut RoadTable,
+    seats: &'a mut Option<String>,
+    tyre_contact: &'a mut Option<String>,
+}
+
 fn apply_config(
     text: &str,
     path: &Path,
     params: &mut Params,
-    table: &mut IntegrationTable,
-    seats: &mut Option<String>,
+    tables: &mut ConfigTables<'_>,
 ) -> Result<()> {
     let where_ = || format!("--config {}", path.display());
     let doc: BTreeMap<String, toml::Value> =
@@ -197,12 +258,26 @@ fn apply_config(
                         where_()
                     ))
                 })?;
-                *seats = Some(list.to_string());
+                *tables.seats = Some(list.to_string());
+            }
+            "tyre_contact" => {
+                let law = value.as_str().ok_or_else(|| {
+                    bad_input(format!(
+                        "{}: `tyre_contact` must be \"bilateral\" or \"unilateral\"",
+                        where_()
+                    ))
+                })?;
+                *tables.tyre_contact = Some(law.to_string());
             }
             "integration" => {
-                *table = value
+                *tables.integration = value
                     .try_into()
                     .map_err(|e| bad_input(format!("{}: [integration]: {e}", where_())))?;
+            }
+            "road" => {
+                *tables.road = value
+                    .try_into()
+                    .map_err(|e| bad_input(format!("{}: [road]: {e}", where_())))?;
             }
             name => {
                 let number = value

@@ -73,7 +73,7 @@ fn header(names: &[&str]) -> Vec<String> {
 pub fn run(args: &BifurcationArgs) -> Result<()> {
     let setup = Setup::from_args(&args.sim)?;
     check_param(&args.param, "--param")?;
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.sweep_vehicle()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
     check_points(

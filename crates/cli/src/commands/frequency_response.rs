@@ -151,7 +151,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
             return Err(bad_input(format!("{option} {value}: must be >= 0")));
         }
     }
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.sweep_vehicle()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
     check_points(

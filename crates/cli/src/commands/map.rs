@@ -89,7 +89,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
             args.param2
         )));
     }
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.sweep_vehicle()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let options2 = GridOptions {
         from: "--from2",

@@ -11,6 +11,7 @@ pub mod modes;
 mod params;
 pub mod poincare;
 pub mod reproduce;
+pub mod ride;
 pub mod simulate;
 pub mod spectrum;
 
@@ -34,6 +35,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Map(args) => map::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Ride(args) => ride::run(&args),
     }
 }
 

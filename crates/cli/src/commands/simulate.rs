@@ -14,7 +14,8 @@ use crate::setup::Setup;
 use crate::system::FigureArgs;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 
-/// Options of `simulate`.
+/// Options of `simulate`. The summary reports, per wheel, the fraction of the kept samples
+/// with the tyre off the road and the longest flight (under `--tyre-contact unilateral`).
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
@@ -34,7 +35,7 @@ pub struct SimulateArgs {
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let setup = Setup::from_args(&args.sim)?;
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.vehicle_on_road()?;
     let coord = vehicle
         .index_of(&args.coord)
         .filter(|&i| i < vehicle.dof())
@@ -123,6 +124,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ];
         multi_panel(&spec, 2, &panels)?;
     }
+    let dt = trajectory.period / samples as f64;
+    let contact = super::ride::contact_summary(&vehicle, trajectory.times[0], dt, &trajectory.states);
     let final_state: Map<String, Value> = names
         .iter()
         .zip(&trajectory.final_state[..dim])
@@ -137,6 +140,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         print_json(&json!({
             "t_end": trajectory.t_end,
             "final_state": final_state,
+            "tyre_contact": setup.road.tyre_contact,
+            "contact": contact,
             "out": path,
             "elapsed_s": elapsed,
         }));
@@ -147,6 +152,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             vehicle.dof(),
             path.display()
         );
+        super::ride::print_contact(&contact);
     }
     Ok(())
 }

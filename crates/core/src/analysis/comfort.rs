@@ -149,28 +149,37 @@ pub struct VibrationValues {
 /// Running r.m.s. integration time of ISO 2631-1 (s).
 pub const RUNNING_RMS_TAU: f64 = 1.0;
 
-/// Evaluation values of the weighted acceleration `weighted` sampled every `dt` seconds.
-pub fn vibration_values(weighted: &[f64], dt: f64) -> VibrationValues {
-    let n = weighted.len().max(1);
-    let mean_square = weighted.iter().map(|a| a * a).sum::<f64>() / n as f64;
-    let weighted_rms = mean_square.sqrt();
-    let window = ((RUNNING_RMS_TAU / dt).round() as usize).clamp(1, n);
+/// Running r.m.s. (m/s^2) of `weighted` sampled every `dt` seconds: linear integration over
+/// the last `tau = 1 s` (the whole record when it is shorter), one value per sample from the
+/// first whole window on.
+pub fn running_rms(weighted: &[f64], dt: f64) -> Vec<f64> {
+    let n = weighted.len();
+    let window = ((RUNNING_RMS_TAU / dt).round() as usize).clamp(1, n.max(1));
     let mut sum = 0.0;
-    let mut largest: f64 = 0.0;
+    let mut out = Vec::with_capacity(n.saturating_sub(window) + 1);
     for (i, a) in weighted.iter().enumerate() {
         sum += a * a;
         if i >= window {
             sum -= weighted[i - window] * weighted[i - window];
         }
         if i + 1 >= window {
-            largest = largest.max(sum.max(0.0));
+            out.push((sum.max(0.0) / window as f64).sqrt());
         }
     }
+    out
+}
+
+/// Evaluation values of the weighted acceleration `weighted` sampled every `dt` seconds.
+pub fn vibration_values(weighted: &[f64], dt: f64) -> VibrationValues {
+    let n = weighted.len().max(1);
+    let mean_square = weighted.iter().map(|a| a * a).sum::<f64>() / n as f64;
+    let weighted_rms = mean_square.sqrt();
+    let mtvv = running_rms(weighted, dt).into_iter().fold(0.0, f64::max);
     let vdv = (weighted.iter().map(|a| a.powi(4)).sum::<f64>() * dt).powf(0.25);
     let peak = weighted.iter().fold(0.0f64, |m, a| m.max(a.abs()));
     VibrationValues {
         weighted_rms,
-        mtvv: (largest / window as f64).sqrt(),
+        mtvv,
         vdv,
         peak,
         crest_factor: if weighted_rms > 0.0 {

@@ -5,6 +5,7 @@ mod contact;
 mod lanes;
 mod model;
 mod params;
+mod ride;
 mod road;
 mod roads;
 mod seats;
@@ -13,6 +14,7 @@ mod trig;
 pub use contact::TyreContact;
 pub use model::{CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN};
 pub use params::{ParamError, ParamInfo, Params};
+pub use ride::{metric_names, CornerRide, RideReport, SeatRide, CORNER_NAMES};
 pub use road::{Road, SineRoad, WheelInputs};
 pub use roads::{
     AnyRoad, Event, EventShape, MeasuredProfile, Profile, ProfileError, RandomProfile,
