@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use ridechaos_models::vehicle::{
-    AnyRoad, Event, EventShape, MeasuredProfile, Params, Profile, RandomProfile,
-    RandomProfileSpec, SineRoad, TrackRoad, Tracks, TyreContact,
+    AnyRoad, Event, EventShape, MeasuredProfile, Params, Profile, RandomProfile, RandomProfileSpec,
+    SineRoad, TrackRoad, Tracks, TyreContact,
 };
 use serde::Deserialize;
 use serde_json::{json, Value};
@@ -29,14 +29,14 @@ pub struct RoadArgs {
     #[arg(long, value_name = "FILE")]
     pub road_csv: Option<PathBuf>,
     /// Vehicle speed over roads along the distance (m/s) [default: 20].
-    #[arg(long, value_name = "M/S")]
+    #[arg(long, value_name = "M/S", allow_negative_numbers = true)]
     pub speed: Option<f64>,
     /// Seed of the ISO 8608 profile's phases [default: 1].
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
     /// Left-right coherence factor c in [0, 1] of the ISO 8608 profile: right = c left +
     /// sqrt(1 - c^2) independent [default: 0, independent tracks].
-    #[arg(long, value_name = "C")]
+    #[arg(long, value_name = "C", allow_negative_numbers = true)]
     pub coherence: Option<f64>,
     /// Seconds recorded on a road along the distance (replaces --periods there; --transient
     /// and --steps-per-period then count seconds too) [default: 20].
@@ -119,7 +119,12 @@ impl RoadSetup {
                 None => sine = true,
             }
         }
-        if parts.iter().filter(|p| matches!(p, Part::Random { .. })).count() > 1 {
+        if parts
+            .iter()
+            .filter(|p| matches!(p, Part::Random { .. }))
+            .count()
+            > 1
+        {
             return Err(bad_input("--road: give at most one iso8608 profile"));
         }
         let csv_path = args.road_csv.clone().or(table.csv.clone());
@@ -160,11 +165,15 @@ impl RoadSetup {
         }
         let speed = speed.unwrap_or(DEFAULT_SPEED);
         if !(speed.is_finite() && speed > 0.0) {
-            return Err(bad_input(format!("--speed {speed}: must be a positive number of m/s")));
+            return Err(bad_input(format!(
+                "--speed {speed}: must be a positive number of m/s"
+            )));
         }
         let coherence = coherence.unwrap_or(0.0);
         if !(0.0..=1.0).contains(&coherence) {
-            return Err(bad_input(format!("--coherence {coherence}: must lie in [0, 1]")));
+            return Err(bad_input(format!(
+                "--coherence {coherence}: must lie in [0, 1]"
+            )));
         }
         if duration == Some(0) {
             return Err(bad_input("--duration must be at least 1 s"));
@@ -240,7 +249,11 @@ impl RoadSetup {
         if let Some((_, measured)) = &self.csv {
             profile.measured = Some(measured.clone());
         }
-        Ok(AnyRoad::Track(TrackRoad::new(profile, self.speed, params.a + params.b)))
+        Ok(AnyRoad::Track(TrackRoad::new(
+            profile,
+            self.speed,
+            params.a + params.b,
+        )))
     }
 
     /// The road options for manifests.
@@ -271,9 +284,8 @@ fn parse_part(spec: &str) -> Result<Option<Part>> {
         let rest = rest.trim();
         if rest.len() == 1 {
             let letter = rest.chars().next().expect("one character");
-            let class = RandomProfileSpec::class(letter, 0, 0.0).ok_or_else(|| {
-                fail(format!("unknown ISO 8608 class `{letter}`: use A to H"))
-            })?;
+            let class = RandomProfileSpec::class(letter, 0, 0.0)
+                .ok_or_else(|| fail(format!("unknown ISO 8608 class `{letter}`: use A to H")))?;
             return Ok(Some(Part::Random {
                 gd_n0: class.gd_n0,
                 waviness: class.waviness,
@@ -286,7 +298,11 @@ fn parse_part(spec: &str) -> Result<Option<Part>> {
             match key.as_str() {
                 "gd" => gd = Some(value),
                 "w" => waviness = value,
-                _ => return Err(fail(format!("unknown key `{key}`: use gd and w, or a class A-H"))),
+                _ => {
+                    return Err(fail(format!(
+                        "unknown key `{key}`: use gd and w, or a class A-H"
+                    )))
+                }
             }
         }
         let gd = gd.ok_or_else(|| {
@@ -332,7 +348,9 @@ fn parse_part(spec: &str) -> Result<Option<Part>> {
             ("shape", "cosine") if kind != "step" => shape = EventShape::Cosine,
             ("shape", "half-sine") if kind != "step" => shape = EventShape::HalfSine,
             ("shape", other) => {
-                return Err(fail(format!("shape `{other}`: use cosine or half-sine (bumps and potholes)")))
+                return Err(fail(format!(
+                    "shape `{other}`: use cosine or half-sine (bumps and potholes)"
+                )))
             }
             (key, value) => {
                 let number: f64 = value
@@ -359,7 +377,9 @@ fn parse_part(spec: &str) -> Result<Option<Part>> {
     let length = length.ok_or_else(|| fail("give length=METRES".into()))?;
     let start = start.ok_or_else(|| fail("give at=METRES (distance of the event)".into()))?;
     if kind == "pothole" && height < 0.0 {
-        return Err(fail("depth is positive (the pothole goes down by it)".into()));
+        return Err(fail(
+            "depth is positive (the pothole goes down by it)".into(),
+        ));
     }
     if !(length > 0.0) {
         return Err(fail(format!("length = {length}: must be positive")));

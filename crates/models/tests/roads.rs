@@ -88,7 +88,10 @@ fn rear_wheels_see_the_front_track_delayed_by_wheelbase_over_speed() {
         let (front, rear) = (road.inputs(t), road.inputs(t + delay));
         for (f, r) in [(0, 2), (1, 3)] {
             largest = largest.max(front.height[f].abs());
-            assert!((front.height[f] - rear.height[r]).abs() < 1e-12, "height at {t}");
+            assert!(
+                (front.height[f] - rear.height[r]).abs() < 1e-12,
+                "height at {t}"
+            );
             assert!((front.rate[f] - rear.rate[r]).abs() < 1e-9, "rate at {t}");
         }
     }
@@ -174,19 +177,31 @@ fn bump_crossing(dt: f64) -> (usize, f64, bool) {
             pulled |= r.tyre_load < 0.0;
         }
     }
-    assert!(touchdowns >= 2, "every flight ends: {touchdowns} touchdowns");
+    assert!(
+        touchdowns >= 2,
+        "every flight ends: {touchdowns} touchdowns"
+    );
     (flights, touchdown, pulled)
 }
 
 #[test]
 fn a_large_bump_lifts_a_wheel_off_under_the_unilateral_law_only() {
     let (flights, coarse, pulled) = bump_crossing(5e-4);
-    assert!(flights > 20, "some wheel must fly: {flights} airborne samples");
-    assert!(pulled, "under the bilateral law the road pulls the wheel instead");
+    assert!(
+        flights > 20,
+        "some wheel must fly: {flights} airborne samples"
+    );
+    assert!(
+        pulled,
+        "under the bilateral law the road pulls the wheel instead"
+    );
     // Continuity at touchdown: the load at the first sample in contact shrinks with the
     // sample interval (spring ~ dt^1.25, damper ~ dt); a jump would not.
     let (_, fine, _) = bump_crossing(1.25e-4);
-    assert!(fine < coarse / 3.0 && fine < 0.01, "touchdown load {coarse} -> {fine} of static");
+    assert!(
+        fine < coarse / 3.0 && fine < 0.01,
+        "touchdown load {coarse} -> {fine} of static"
+    );
 }
 
 #[test]
@@ -283,7 +298,11 @@ fn small_random_road_seat_acceleration_matches_the_linearised_prediction() {
         coherence: 0.0,
     };
     let (transient, kept) = (10.0, 200.0);
-    let road = TrackRoad::new(random(spec, speed * (transient + kept) + 10.0), speed, WHEELBASE);
+    let road = TrackRoad::new(
+        random(spec, speed * (transient + kept) + 10.0),
+        speed,
+        WHEELBASE,
+    );
     let v = vehicle(&params, road, TyreContact::Bilateral);
     let seat = v.index_of("z_b").unwrap();
     let dt = 1e-3;

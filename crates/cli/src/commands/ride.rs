@@ -6,7 +6,7 @@ use clap::Args;
 use ridechaos_core::analysis::comfort::{running_rms, COMFORT_BANDS};
 use ridechaos_core::analysis::spectrum::{welch, WelchParams};
 use ridechaos_core::simulation::simulate;
-use ridechaos_models::vehicle::{FullVehicle, Road, RideReport, VehicleState, CORNER_NAMES};
+use ridechaos_models::vehicle::{FullVehicle, RideReport, Road, VehicleState, CORNER_NAMES};
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 use serde_json::{json, Value};
 
@@ -112,12 +112,26 @@ pub fn run(args: &RideArgs) -> Result<()> {
         .seats
         .iter()
         .chain(std::iter::once(&report.body))
-        .map(|s| vec![s.weighted_rms, s.vdv, s.mtvv, s.crest_factor, s.unweighted_rms])
+        .map(|s| {
+            vec![
+                s.weighted_rms,
+                s.vdv,
+                s.mtvv,
+                s.crest_factor,
+                s.unweighted_rms,
+            ]
+        })
         .collect();
     let header = |names: &[&str]| names.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     output.write_csv(
         "seats.csv",
-        &header(&["weighted_rms", "vdv", "mtvv", "crest_factor", "unweighted_rms"]),
+        &header(&[
+            "weighted_rms",
+            "vdv",
+            "mtvv",
+            "crest_factor",
+            "unweighted_rms",
+        ]),
         &seat_rows,
     )?;
     let corner_rows: Vec<Vec<f64>> = report
@@ -154,7 +168,11 @@ pub fn run(args: &RideArgs) -> Result<()> {
                 .collect()
         })
         .collect();
-    output.write_csv("weighted_acceleration.csv", &weighted_header, &weighted_rows)?;
+    output.write_csv(
+        "weighted_acceleration.csv",
+        &weighted_header,
+        &weighted_rows,
+    )?;
     let summary = json!({
         "seats": report.seats,
         "body": report.body,
@@ -222,7 +240,11 @@ fn draw(path: &std::path::Path, report: &RideReport, t0: f64, dt: f64) -> Result
         let r = running_rms(w, dt);
         let start = n - r.len();
         let t: Vec<f64> = (0..r.len()).map(|i| t0 + (start + i) as f64 * dt).collect();
-        running.push((format!("seat {} (a_w {:.3})", seat.seat, seat.weighted_rms), t, r));
+        running.push((
+            format!("seat {} (a_w {:.3})", seat.seat, seat.weighted_rms),
+            t,
+            r,
+        ));
     }
     let t_span = running
         .first()

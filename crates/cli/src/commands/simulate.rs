@@ -125,7 +125,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         multi_panel(&spec, 2, &panels)?;
     }
     let dt = trajectory.period / samples as f64;
-    let contact = super::ride::contact_summary(&vehicle, trajectory.times[0], dt, &trajectory.states);
+    let contact =
+        super::ride::contact_summary(&vehicle, trajectory.times[0], dt, &trajectory.states);
     let final_state: Map<String, Value> = names
         .iter()
         .zip(&trajectory.final_state[..dim])

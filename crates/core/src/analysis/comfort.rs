@@ -308,13 +308,18 @@ mod tests {
     fn weighting_a_sine_scales_it_by_the_magnitude() {
         let dt = 1e-3;
         for &f in &[1.0, 3.15, 6.3] {
-            let x: Vec<f64> = (0..20_000).map(|i| (TAU * f * i as f64 * dt).sin()).collect();
+            let x: Vec<f64> = (0..20_000)
+                .map(|i| (TAU * f * i as f64 * dt).sin())
+                .collect();
             let y = Weighting::Wk.apply(&x, dt);
             // Away from the ends, the r.m.s. is |H| / sqrt 2.
             let mid = &y[5000..15000];
             let rms = (mid.iter().map(|v| v * v).sum::<f64>() / mid.len() as f64).sqrt();
             let expect = Weighting::Wk.magnitude(f) / SQRT_2;
-            assert!((rms / expect - 1.0).abs() < 2e-3, "{f} Hz: {rms} vs {expect}");
+            assert!(
+                (rms / expect - 1.0).abs() < 2e-3,
+                "{f} Hz: {rms} vs {expect}"
+            );
         }
     }
 
@@ -323,14 +328,18 @@ mod tests {
         let dt = 1e-3;
         // A constant-amplitude sine: r.m.s. A/sqrt2, MTVV the same, crest sqrt2, VDV
         // (3/8 A^4 T)^(1/4).
-        let x: Vec<f64> = (0..10_000).map(|i| 2.0 * (TAU * 5.0 * i as f64 * dt).sin()).collect();
+        let x: Vec<f64> = (0..10_000)
+            .map(|i| 2.0 * (TAU * 5.0 * i as f64 * dt).sin())
+            .collect();
         let v = vibration_values(&x, dt);
         assert!((v.weighted_rms - SQRT_2).abs() < 1e-9);
         assert!((v.mtvv - SQRT_2).abs() < 1e-9);
         assert!((v.crest_factor - SQRT_2).abs() < 1e-6);
         assert!((v.vdv - (0.375 * 16.0 * 10.0f64).powf(0.25)).abs() < 1e-6);
         // One second of a burst in ten: MTVV sees the burst, the overall r.m.s. does not.
-        let burst: Vec<f64> = (0..10_000).map(|i| if (3000..4000).contains(&i) { 1.0 } else { 0.0 }).collect();
+        let burst: Vec<f64> = (0..10_000)
+            .map(|i| if (3000..4000).contains(&i) { 1.0 } else { 0.0 })
+            .collect();
         let b = vibration_values(&burst, dt);
         assert!((b.mtvv - 1.0).abs() < 1e-12);
         assert!((b.weighted_rms - 0.1f64.sqrt()).abs() < 1e-12);
@@ -339,7 +348,10 @@ mod tests {
     #[test]
     fn comfort_bands_overlap_as_in_annex_c() {
         assert_eq!(comfort_reaction(0.2), "not uncomfortable");
-        assert_eq!(comfort_reaction(0.55), "a little uncomfortable / fairly uncomfortable");
+        assert_eq!(
+            comfort_reaction(0.55),
+            "a little uncomfortable / fairly uncomfortable"
+        );
         assert_eq!(comfort_reaction(3.0), "extremely uncomfortable");
     }
 }

@@ -12,7 +12,9 @@ mod seats;
 mod trig;
 
 pub use contact::TyreContact;
-pub use model::{CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN};
+pub use model::{
+    CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN,
+};
 pub use params::{ParamError, ParamInfo, Params};
 pub use ride::{metric_names, CornerRide, RideReport, SeatRide, CORNER_NAMES};
 pub use road::{Road, SineRoad, WheelInputs};

@@ -70,7 +70,12 @@ pub struct RideReport {
 
 impl RideReport {
     /// The values of the states `states` sampled every `dt` seconds from time `t0` (s).
-    pub fn new<R: Road>(vehicle: &FullVehicle<R>, t0: f64, dt: f64, states: &[VehicleState]) -> Self {
+    pub fn new<R: Road>(
+        vehicle: &FullVehicle<R>,
+        t0: f64,
+        dt: f64,
+        states: &[VehicleState],
+    ) -> Self {
         let names = vehicle.coordinate_names();
         let seat_count = vehicle.seats().iter().count();
         let body_index = seat_count;

@@ -108,7 +108,15 @@ mod tests {
             };
             assert_eq!(e.at(9.0).height, [0.0, 0.0]);
             let top = e.at(10.25).height[0];
-            assert!((top - if shape == EventShape::Step { 0.04 } else { 0.08 }).abs() < 1e-12);
+            assert!(
+                (top - if shape == EventShape::Step {
+                    0.04
+                } else {
+                    0.08
+                })
+                .abs()
+                    < 1e-12
+            );
             assert_eq!(e.at(10.25).height[1], 0.0);
             let after = e.at(12.0).height[0];
             assert!((after - if shape == EventShape::Step { 0.08 } else { 0.0 }).abs() < 1e-15);

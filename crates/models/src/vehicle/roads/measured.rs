@@ -43,7 +43,10 @@ impl MeasuredProfile {
             if header_allowed && parsed.iter().all(Option::is_none) {
                 header_allowed = false;
                 if fields.len() != 3 {
-                    return Err(error(number, "the header must name 3 columns: distance,left,right"));
+                    return Err(error(
+                        number,
+                        "the header must name 3 columns: distance,left,right",
+                    ));
                 }
                 continue;
             }
@@ -51,7 +54,10 @@ impl MeasuredProfile {
             if fields.len() != 3 {
                 return Err(error(
                     number,
-                    &format!("expected 3 columns (distance,left,right), found {}", fields.len()),
+                    &format!(
+                        "expected 3 columns (distance,left,right), found {}",
+                        fields.len()
+                    ),
                 ));
             }
             let mut row = [0.0; 3];
@@ -62,12 +68,7 @@ impl MeasuredProfile {
             {
                 match field {
                     Some(v) if v.is_finite() => *value = *v,
-                    _ => {
-                        return Err(error(
-                            number,
-                            &format!("{name} is not a finite number"),
-                        ))
-                    }
+                    _ => return Err(error(number, &format!("{name} is not a finite number"))),
                 }
             }
             if let Some(last) = rows.last() {
@@ -141,7 +142,9 @@ fn error(line: usize, reason: &str) -> ProfileError {
 /// interpolant is monotone wherever the data are.
 fn monotone_slopes(x: &[f64], y: &[f64]) -> Vec<f64> {
     let n = x.len();
-    let secant: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k])).collect();
+    let secant: Vec<f64> = (0..n - 1)
+        .map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k]))
+        .collect();
     let mut m = vec![0.0; n];
     m[0] = secant[0];
     m[n - 1] = secant[n - 2];
@@ -162,8 +165,10 @@ mod tests {
 
     #[test]
     fn interpolates_the_samples_smoothly_and_without_overshoot() {
-        let p = MeasuredProfile::from_csv("distance,left,right\n0,0,0\n1,0.01,0\n2,0.01,0.02\n3,0,0.02\n")
-            .unwrap();
+        let p = MeasuredProfile::from_csv(
+            "distance,left,right\n0,0,0\n1,0.01,0\n2,0.01,0.02\n3,0,0.02\n",
+        )
+        .unwrap();
         for (x, l, r) in [(0.0, 0.0, 0.0), (1.0, 0.01, 0.0), (2.0, 0.01, 0.02)] {
             let at = p.at(x);
             assert!((at.height[0] - l).abs() < 1e-15 && (at.height[1] - r).abs() < 1e-15);
@@ -171,7 +176,10 @@ mod tests {
         for i in 0..300 {
             let x = 0.01 * i as f64;
             let at = p.at(x);
-            assert!((-1e-15..=0.01 + 1e-15).contains(&at.height[0]), "overshoot at {x}");
+            assert!(
+                (-1e-15..=0.01 + 1e-15).contains(&at.height[0]),
+                "overshoot at {x}"
+            );
             let d = 1e-7;
             let fd = (p.at(x + d).height[0] - p.at(x - d).height[0]) / (2.0 * d);
             if (x - x.round()).abs() > 1e-3 {

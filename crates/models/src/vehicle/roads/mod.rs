@@ -102,7 +102,12 @@ impl Road for TrackRoad {
         let rear = self.profile.at(front_x - self.wheelbase);
         let v = self.speed;
         WheelInputs {
-            height: [front.height[0], front.height[1], rear.height[0], rear.height[1]],
+            height: [
+                front.height[0],
+                front.height[1],
+                rear.height[0],
+                rear.height[1],
+            ],
             rate: [
                 v * front.slope[0],
                 v * front.slope[1],
