@@ -213,6 +213,8 @@ fn bad_road_input_is_exit_2_naming_the_problem() {
             "10",
             "--step",
             "5",
+            "--coord",
+            "z_s",
         ],
         &["periodic road"],
     );
