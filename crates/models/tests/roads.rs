@@ -374,3 +374,15 @@ fn small_random_road_seat_acceleration_matches_the_linearised_prediction() {
         "seat b r.m.s. {simulated:.4e} vs linearised {predicted:.4e} m/s^2"
     );
 }
+
+#[test]
+fn the_paper_road_through_any_road_gives_the_paper_bytes() {
+    let params = Params::default();
+    let paper = ridechaos_models::vehicle::Vehicle::new(&params, Seats::all()).unwrap();
+    let sine = SineRoad::new(params.amp, params.freq, params.phase_lr, params.phase_fr);
+    let any = vehicle(&params, AnyRoad::Sine(sine), TyreContact::Bilateral);
+    let (a, b) = (run(&paper, 1.0 / 640.0, 10.0), run(&any, 1.0 / 640.0, 10.0));
+    for (ya, yb) in a.states.iter().zip(&b.states) {
+        assert!(ya.iter().zip(yb).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+}
