@@ -11,10 +11,8 @@ use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 use serde_json::{json, Value};
 
 use super::print_json;
-use crate::args::SimArgs;
-use crate::output::Output;
-use crate::setup::Setup;
-use crate::system::FigureArgs;
+use crate::args::{FigureArgs, SimArgs};
+use ridechaos::output::Output;
 
 /// Options of `ride`. Every RK4 step is a sample. On the paper's sinusoid the window is
 /// --transient and --periods forcing periods; on a road along the distance (--road
@@ -85,7 +83,7 @@ pub fn print_contact(contact: &Value) {
 }
 
 pub fn run(args: &RideArgs) -> Result<()> {
-    let setup = Setup::from_args(&args.sim)?;
+    let setup = args.sim.setup()?;
     let vehicle = setup.vehicle_on_road()?;
     let output = Output::begin(args.sim.out.as_deref(), "ride")?;
     let samples = setup.steps_per_period();

@@ -2,6 +2,7 @@
 //! 24 (2017) 1051-1068): parameters, seats, road and equations of motion.
 
 mod contact;
+mod coords;
 mod lanes;
 mod model;
 mod params;
@@ -9,9 +10,11 @@ mod ride;
 mod road;
 mod roads;
 mod seats;
+mod sweep;
 mod trig;
 
 pub use contact::TyreContact;
+pub use coords::Coord;
 pub use model::{
     CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN,
 };
@@ -23,3 +26,4 @@ pub use roads::{
     RandomProfileSpec, TrackPoint, TrackRoad, Tracks, ISO8608_BAND, ISO8608_N0,
 };
 pub use seats::{Seat, Seats};
+pub use sweep::VehicleTask;

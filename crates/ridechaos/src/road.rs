@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::Args;
 use ridechaos_models::vehicle::{
     AnyRoad, Event, EventShape, MeasuredProfile, Params, Profile, RandomProfile, RandomProfileSpec,
     SineRoad, TrackRoad, Tracks, TyreContact,
@@ -14,37 +13,45 @@ use serde_json::{json, Value};
 
 use crate::bad_input;
 
-/// Road and tyre options of every command that simulates.
-#[derive(Debug, Clone, Default, Args)]
-pub struct RoadArgs {
+/// Road and tyre options of every command that simulates (`None`: the default or the
+/// `[road]` table's value).
+#[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
+pub struct RoadOptions {
     /// Road (repeatable; the parts add up): `sine` (the paper's phased sinusoid, the
     /// default, set by amp, freq, phase_lr, phase_fr), `iso8608:C` (ISO 8608 class A-H) or
     /// `iso8608:gd=256e-6,w=2` (Gd(n0) in m^3 at n0 = 0.1 cycle/m, waviness),
     /// `bump:height=0.08,length=0.5,at=20[,track=both|left|right][,shape=cosine|half-sine]`,
     /// `pothole:depth=0.05,length=0.4,at=20[,track=...]`, `step:height=0.03,at=20[,length=0.1]`
     /// (heights and lengths in m, `at` = distance in m where the front wheels meet it).
-    #[arg(long = "road", value_name = "SPEC")]
+    #[cfg_attr(feature = "clap", arg(long = "road", value_name = "SPEC"))]
     pub road: Vec<String>,
     /// Measured profile added to the road: CSV with columns distance,left,right (m).
-    #[arg(long, value_name = "FILE")]
+    #[cfg_attr(feature = "clap", arg(long, value_name = "FILE"))]
     pub road_csv: Option<PathBuf>,
     /// Vehicle speed over roads along the distance (m/s) [default: 20].
-    #[arg(long, value_name = "M/S", allow_negative_numbers = true)]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "M/S", allow_negative_numbers = true)
+    )]
     pub speed: Option<f64>,
     /// Seed of the ISO 8608 profile's phases [default: 1].
-    #[arg(long, value_name = "N")]
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N"))]
     pub seed: Option<u64>,
     /// Left-right coherence factor c in [0, 1] of the ISO 8608 profile: right = c left +
     /// sqrt(1 - c^2) independent [default: 0, independent tracks].
-    #[arg(long, value_name = "C", allow_negative_numbers = true)]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "C", allow_negative_numbers = true)
+    )]
     pub coherence: Option<f64>,
     /// Seconds recorded on a road along the distance (replaces --periods there; --transient
     /// and --steps-per-period then count seconds too) [default: 20].
-    #[arg(long, value_name = "S")]
+    #[cfg_attr(feature = "clap", arg(long, value_name = "S"))]
     pub duration: Option<u64>,
     /// Tyre contact law: `bilateral` (the paper's: the tyre can pull) or `unilateral` (lift-off:
     /// no force in tension) [default: bilateral].
-    #[arg(long, value_name = "LAW")]
+    #[cfg_attr(feature = "clap", arg(long, value_name = "LAW"))]
     pub tyre_contact: Option<String>,
 }
 
@@ -101,7 +108,7 @@ pub struct RoadSetup {
 
 impl RoadSetup {
     /// Merge the flags over the `[road]` table and validate them.
-    pub fn new(args: &RoadArgs, table: &RoadTable, contact: Option<&str>) -> Result<RoadSetup> {
+    pub fn new(args: &RoadOptions, table: &RoadTable, contact: Option<&str>) -> Result<RoadSetup> {
         let specs: Vec<String> = if !args.road.is_empty() {
             args.road.clone()
         } else {
