@@ -191,13 +191,8 @@ impl FigureArgs {
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
     /// Coordinates to record, comma separated: `z_s,zu_fl` (a velocity such as `z_s_dot`
-    /// works too).
-    #[arg(
-        long,
-        value_name = "NAME[,NAME...]",
-        value_delimiter = ',',
-        required = true
-    )]
+    /// works too); required except for ride-metric sweeps (`--metric`).
+    #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',')]
     pub coord: Vec<String>,
     /// Also compute the maximal Lyapunov exponent at every point; it then decides between
     /// quasi-periodic and chaotic (about twice the work per point).
@@ -222,6 +217,16 @@ pub struct SweepArgs {
 }
 
 impl SweepArgs {
+    /// `--coord` must name at least one coordinate (verdict sweeps).
+    pub fn require_coords(&self) -> Result<()> {
+        if self.coord.is_empty() {
+            return Err(crate::bad_input(
+                "--coord NAME[,NAME...] is required: the coordinates whose section is recorded (or give --metric for a ride-metric sweep)",
+            ));
+        }
+        Ok(())
+    }
+
     /// The shard, validated.
     pub fn shard(&self) -> Result<Shard> {
         match &self.shard {

@@ -263,6 +263,43 @@ impl RoadSetup {
         )))
     }
 
+    /// Names a sweep may step besides the parameters: `speed` (m/s) on roads along the
+    /// distance, and `road_gd` (Gd(n0) of the ISO 8608 profile, m^3) when there is one.
+    pub fn sweepable(&self) -> Vec<&'static str> {
+        let mut names = Vec::new();
+        if self.is_along_distance() {
+            names.push("speed");
+        }
+        if self.parts.iter().any(|p| matches!(p, Part::Random { .. })) {
+            names.push("road_gd");
+        }
+        names
+    }
+
+    /// As [`RoadSetup::build`] with `speed` and `road_gd` taken from `swept` when there.
+    pub fn build_swept(
+        &self,
+        params: &Params,
+        swept: &[(String, f64)],
+        seconds: f64,
+    ) -> std::result::Result<AnyRoad, String> {
+        let mut road = self.clone();
+        for (name, value) in swept {
+            match name.as_str() {
+                "speed" if *value > 0.0 && value.is_finite() => road.speed = *value,
+                "road_gd" if *value > 0.0 && value.is_finite() => {
+                    for part in &mut road.parts {
+                        if let Part::Random { gd_n0, .. } = part {
+                            *gd_n0 = *value;
+                        }
+                    }
+                }
+                _ => return Err(format!("{name} = {value}: not a valid swept value")),
+            }
+        }
+        road.build(params, seconds).map_err(|e| e.to_string())
+    }
+
     /// The road options for manifests.
     pub fn json(&self) -> Value {
         if !self.is_along_distance() {

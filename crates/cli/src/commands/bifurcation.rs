@@ -53,6 +53,13 @@ pub struct BifurcationArgs {
     /// Order in which the values are visited.
     #[arg(long, value_enum, default_value = "up")]
     pub direction: DirectionArg,
+    /// Ride metrics to compute per point instead of the verdict, comma separated:
+    /// `<seat>_<value>` (seat a-d or body; weighted_rms, vdv, mtvv, crest_factor) or
+    /// `<corner>_<value>` (fl, fr, rl, rr; dynamic_load_ratio, travel_rms, travel_peak,
+    /// airborne_fraction, longest_flight_s), e.g. `b_weighted_rms`. --param may then also be
+    /// `speed` (roads along the distance) or `road_gd` (an ISO 8608 profile's Gd(n0), m^3).
+    #[arg(long, value_name = "NAMES")]
+    pub metric: Option<String>,
 }
 
 /// Columns of `bifurcation.csv`.
@@ -73,9 +80,13 @@ fn header(names: &[&str]) -> Vec<String> {
 }
 
 pub fn run(args: &BifurcationArgs) -> Result<()> {
+    if let Some(metric) = &args.metric {
+        return super::ride_sweep::bifurcation(args, metric);
+    }
     let setup = args.sim.setup()?;
     check_param(&args.param, "--param")?;
     let vehicle = setup.sweep_vehicle()?;
+    args.sweep.require_coords()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
     check_points(
@@ -200,6 +211,9 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
 /// Draw `bifurcation.png` from the finished CSV files in `dir`; returns the summary
 /// (`{"points": [{"param", "verdict", "period"}...]}`).
 pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
+    if super::ride_sweep::is_metric_sweep(identity) {
+        return super::ride_sweep::write_bifurcation_summary(dir, identity);
+    }
     let points = read_table(dir, "points.csv")?;
     let params = points.column_f64("param")?;
     let verdicts = points.column_text("verdict")?;

@@ -155,6 +155,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         }
     }
     let vehicle = setup.sweep_vehicle()?;
+    args.sweep.require_coords()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
     check_points(

@@ -66,6 +66,11 @@ pub struct MapArgs {
     /// Order of the columns within a row.
     #[arg(long, value_enum, default_value = "up")]
     pub direction: DirectionArg,
+    /// Ride metrics to compute per cell instead of the verdict, comma separated (as for
+    /// `bifurcation --metric`, e.g. `b_weighted_rms`; the map shows the first). --param and
+    /// --param2 may then also be `speed` or `road_gd`.
+    #[arg(long, value_name = "NAMES")]
+    pub metric: Option<String>,
 }
 
 /// Columns of `map.csv` before the amplitudes.
@@ -82,6 +87,9 @@ pub fn map_header(coords: &[String]) -> Vec<String> {
 }
 
 pub fn run(args: &MapArgs) -> Result<()> {
+    if let Some(metric) = &args.metric {
+        return super::ride_sweep::map(args, metric);
+    }
     let setup = args.sim.setup()?;
     check_param(&args.param, "--param")?;
     check_param(&args.param2, "--param2")?;
@@ -92,6 +100,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
         )));
     }
     let vehicle = setup.sweep_vehicle()?;
+    args.sweep.require_coords()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let options2 = GridOptions {
         from: "--from2",
@@ -237,6 +246,9 @@ fn category(verdict: &str, period: Option<f64>) -> usize {
 
 /// Draw `map.png` from the finished `map.csv` in `dir`; returns the verdict counts.
 pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
+    if super::ride_sweep::is_metric_sweep(identity) {
+        return super::ride_sweep::write_map_summary(dir, identity);
+    }
     let table = read_table(dir, "map.csv")?;
     let row = table.column_f64("row")?;
     let col = table.column_f64("col")?;

@@ -12,6 +12,7 @@ mod params;
 pub mod poincare;
 pub mod reproduce;
 pub mod ride;
+mod ride_sweep;
 pub mod simulate;
 pub mod spectrum;
 

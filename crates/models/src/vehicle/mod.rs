@@ -7,6 +7,7 @@ mod lanes;
 mod model;
 mod params;
 mod ride;
+mod ride_sweep;
 mod road;
 mod roads;
 mod seats;
@@ -20,6 +21,7 @@ pub use model::{
 };
 pub use params::{ParamError, ParamInfo, Params};
 pub use ride::{metric_names, CornerRide, RideReport, SeatRide, CORNER_NAMES};
+pub use ride_sweep::{RideOutcome, RideTask, RoadBuilder};
 pub use road::{Road, SineRoad, WheelInputs};
 pub use roads::{
     AnyRoad, Event, EventShape, MeasuredProfile, Profile, ProfileError, RandomProfile,

@@ -1,0 +1,494 @@
+//! Sweeps of ride metrics: `bifurcation --metric NAMES` and `map --metric NAMES` step any
+//! parameter (or the road's `speed` and `road_gd`) and write the named ride metrics of each
+//! point, with the same streaming, resume and shards as the verdict sweeps.
+//!
+//! Files: bifurcation: `bifurcation.csv` (`param, metric, value`) and `points.csv` (`index,
+//! param, <metric>...`); map: `map.csv` (`row, col, param, param2, <metric>...`). A
+//! diverged point has empty metric cells and `diverged` in the `status` column.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
+use ridechaos::setup::Setup;
+use ridechaos::sweep::{build_grid, param_label, read_table, MAX_SWEEP_POINTS};
+use ridechaos_core::simulation::Window;
+use ridechaos_core::sweep::{
+    Cell, Grid2, GridOptions, MapSweep, Parallelism, Point, Sweep, SweepMode,
+};
+use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_models::vehicle::{metric_names, AnyRoad, Params, RideOutcome, RideTask, STATE_LEN};
+use ridechaos_plot::{
+    multi_panel, Axes, Colormap, Curve, FigureSpec, Heatmap, HeatmapValues, Panel,
+};
+use serde_json::{json, Value};
+
+use super::bifurcation::BifurcationArgs;
+use super::map::MapArgs;
+use super::print_json;
+use crate::bad_input;
+use crate::progress::{report_stopped, Bar};
+
+/// The metric names of `--metric`, checked against the model's seats.
+fn check_metrics(text: &str, setup: &Setup) -> Result<Vec<String>> {
+    let letters: Vec<char> = setup
+        .seat_letters()
+        .iter()
+        .filter_map(|s| s.chars().next())
+        .collect();
+    let known = metric_names(&letters);
+    let metrics: Vec<String> = text.split(',').map(|s| s.trim().to_string()).collect();
+    for m in &metrics {
+        if !known.contains(m) {
+            return Err(bad_input(format!(
+                "--metric {m}: not a ride metric of this model; use one of {}",
+                known.join(", ")
+            )));
+        }
+    }
+    Ok(metrics)
+}
+
+/// A swept name: a parameter, or a road value of [`ridechaos::road::RoadSetup::sweepable`].
+fn check_name(name: &str, option: &str, setup: &Setup) -> Result<()> {
+    if Params::default().get(name).is_ok() || setup.road.sweepable().contains(&name) {
+        return Ok(());
+    }
+    Err(bad_input(format!(
+        "{option} {name}: unknown parameter (run `ridechaos params`){}",
+        if setup.road.is_along_distance() {
+            "; on this road `speed` (and `road_gd` with an ISO 8608 profile) can be swept too"
+        } else {
+            ""
+        }
+    )))
+}
+
+/// Every point's parameters must validate and its road build.
+fn check_values(
+    setup: &Setup,
+    points: &[Vec<(String, f64)>],
+    seconds: f64,
+    option: &str,
+) -> Result<()> {
+    for assignments in points {
+        let mut params = setup.params;
+        let mut extra = Vec::new();
+        for (name, value) in assignments {
+            if params.set(name, *value).is_err() {
+                extra.push((name.clone(), *value));
+            }
+        }
+        let at: Vec<String> = assignments
+            .iter()
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        params.validate().map_err(|e| {
+            bad_input(format!(
+                "{option}: the range reaches {}, where {e}; narrow the range",
+                at.join(", ")
+            ))
+        })?;
+        setup
+            .road
+            .build_swept(&params, &extra, seconds)
+            .map_err(|e| bad_input(format!("{option}: at {}: {e}", at.join(", "))))?;
+    }
+    Ok(())
+}
+
+/// The window: every step a sample.
+fn window(setup: &Setup) -> Window {
+    Window {
+        transient_periods: setup.transient,
+        kept_periods: setup.periods,
+        samples_per_period: setup.steps_per_period(),
+        max_step: f64::INFINITY,
+    }
+}
+
+fn seconds(setup: &Setup) -> f64 {
+    if setup.road.is_along_distance() {
+        (setup.transient + setup.periods) as f64
+    } else {
+        0.0
+    }
+}
+
+fn metric_cells(o: &RideOutcome, count: usize) -> Vec<Val> {
+    match o {
+        Some(values) => values.iter().map(|&v| Val::finite(v)).collect(),
+        None => vec![Val::opt(None); count],
+    }
+}
+
+fn status(o: &RideOutcome) -> Val {
+    Val::Text(if o.is_some() { "ok" } else { "diverged" }.to_string())
+}
+
+/// `bifurcation --metric`.
+pub fn bifurcation(args: &BifurcationArgs, metric: &str) -> Result<()> {
+    let setup = args.sim.setup()?;
+    let metrics = check_metrics(metric, &setup)?;
+    check_name(&args.param, "--param", &setup)?;
+    let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
+    let seconds = seconds(&setup);
+    let points: Vec<Vec<(String, f64)>> = grid
+        .values()
+        .map(|v| vec![(args.param.clone(), v)])
+        .collect();
+    check_values(&setup, &points, seconds, "--from/--to")?;
+    let shard = args.sweep.shard()?;
+    let mode = args.mode.mode();
+    let direction = args.direction.direction();
+    let parallelism = Parallelism::new(setup.threads).map_err(|e| bad_input(e.to_string()))?;
+    let sweep = Sweep::new(grid, direction, mode)
+        .with_parallelism(parallelism)
+        .with_shard(shard)
+        .map_err(|e| bad_input(e.to_string()))?;
+    let settings = setup.point_settings(f64::INFINITY, false, 0.0, 0.0);
+    let identity = json!({
+        "command": "bifurcation",
+        "param": args.param,
+        "grid": {"from": grid.from(), "step": grid.step(), "count": grid.len()},
+        "mode": mode,
+        "direction": direction,
+        "metrics": metrics,
+        "coords": [],
+        "parameters": setup.params_json(),
+        "seats": setup.seat_letters(),
+        "road": setup.road.json(),
+        "point": settings.json(),
+        "window": window(&setup),
+        "shard": shard.to_string(),
+    });
+    let staging = Staging::open(
+        args.sim.out.as_deref(),
+        "bifurcation",
+        &identity,
+        args.sweep.resume,
+    )?;
+    let build = |p: &Params, extra: &[(String, f64)]| -> Result<AnyRoad, String> {
+        setup.road.build_swept(p, extra, seconds)
+    };
+    let task = RideTask {
+        base: setup.params,
+        seats: setup.seats,
+        names: vec![args.param.clone()],
+        metrics: metrics.clone(),
+        road: &build,
+        tyre_contact: setup.road.tyre_contact,
+        integrator: setup.integrator,
+        window: window(&setup),
+    };
+    let points_header: Vec<String> = ["index", "param", "status"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(metrics.iter().cloned())
+        .collect();
+    let files = [
+        FileSpec {
+            name: "bifurcation.csv",
+            header: vec!["param".into(), "metric".into(), "value".into()],
+        },
+        FileSpec {
+            name: "points.csv",
+            header: points_header,
+        },
+    ];
+    let mut part = staging.part("sweep", &files, mode == SweepMode::Continuation)?;
+    let bar = Bar::new(sweep.total(), part.done(), setup.json);
+    let format = |p: &Point, o: &RideOutcome| -> Vec<Rows> {
+        let samples = match o {
+            Some(values) => metrics
+                .iter()
+                .zip(values)
+                .map(|(m, &v)| vec![Val::Num(p.value), Val::Text(m.clone()), Val::finite(v)])
+                .collect(),
+            None => Vec::new(),
+        };
+        let mut row = vec![Val::Num(p.index as f64), Val::Num(p.value), status(o)];
+        row.extend(metric_cells(o, metrics.len()));
+        vec![samples, vec![row]]
+    };
+    let control = part.control(args.sweep.max_points);
+    let report = {
+        let mut sink = PartSink::new(&mut part, &format);
+        sweep.run(
+            &task,
+            &[0.0; STATE_LEN],
+            &control,
+            &mut sink,
+            &mut |_, _| bar.inc(),
+        )
+    }
+    .map_err(|e| anyhow!("{e}"))?;
+    bar.finish();
+    if !report.is_finished() {
+        report_stopped(&staging, report.completed, report.total, setup.json);
+        return Ok(());
+    }
+    drop(part);
+    for file in &files {
+        staging.assemble(file.name, &file.header, &["sweep"])?;
+    }
+    let summary = write_bifurcation_summary(staging.path(), &identity)?;
+    let elapsed = staging.elapsed_s();
+    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
+    if setup.json {
+        print_json(&json!({"points": summary["points"], "out": out, "elapsed_s": elapsed}));
+    } else {
+        eprintln!(
+            "{} points of {} in {elapsed:.1} s; wrote {}",
+            report.total,
+            args.param,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// `map --metric`.
+pub fn map(args: &MapArgs, metric: &str) -> Result<()> {
+    let setup = args.sim.setup()?;
+    let metrics = check_metrics(metric, &setup)?;
+    check_name(&args.param, "--param", &setup)?;
+    check_name(&args.param2, "--param2", &setup)?;
+    if args.param == args.param2 {
+        return Err(bad_input(format!(
+            "--param2 {}: must differ from --param",
+            args.param2
+        )));
+    }
+    let options2 = GridOptions {
+        from: "--from2",
+        to: "--to2",
+        step: "--step2",
+    };
+    let rows = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
+    let cols = build_grid(args.from2, args.to2, args.step2, &options2)?;
+    let grid = Grid2::new(rows, cols, &GridOptions::DEFAULT, &options2)
+        .map_err(|e| bad_input(e.to_string()))?;
+    if grid.len() > MAX_SWEEP_POINTS {
+        return Err(bad_input(format!(
+            "the map would hold {} x {} cells, more than the limit of {MAX_SWEEP_POINTS}; increase --step or --step2",
+            rows.len(),
+            cols.len()
+        )));
+    }
+    let seconds = seconds(&setup);
+    let points: Vec<Vec<(String, f64)>> = rows
+        .values()
+        .flat_map(|r| cols.values().map(move |c| (r, c)))
+        .map(|(r, c)| vec![(args.param.clone(), r), (args.param2.clone(), c)])
+        .collect();
+    check_values(&setup, &points, seconds, "--from/--to/--from2/--to2")?;
+    let shard = args.sweep.shard()?;
+    let mode = args.mode.mode();
+    let direction = args.direction.direction();
+    let parallelism = Parallelism::new(setup.threads).map_err(|e| bad_input(e.to_string()))?;
+    let sweep = MapSweep::new(grid, direction, mode)
+        .with_parallelism(parallelism)
+        .with_shard(shard);
+    let settings = setup.point_settings(f64::INFINITY, false, 0.0, 0.0);
+    let identity = json!({
+        "command": "map",
+        "param": args.param,
+        "param2": args.param2,
+        "grid": {"from": rows.from(), "step": rows.step(), "count": rows.len()},
+        "grid2": {"from": cols.from(), "step": cols.step(), "count": cols.len()},
+        "mode": mode,
+        "direction": direction,
+        "metrics": metrics,
+        "coords": [],
+        "parameters": setup.params_json(),
+        "seats": setup.seat_letters(),
+        "road": setup.road.json(),
+        "point": settings.json(),
+        "window": window(&setup),
+        "shard": shard.to_string(),
+    });
+    let staging = Staging::open(args.sim.out.as_deref(), "map", &identity, args.sweep.resume)?;
+    let build = |p: &Params, extra: &[(String, f64)]| -> Result<AnyRoad, String> {
+        setup.road.build_swept(p, extra, seconds)
+    };
+    let task = RideTask {
+        base: setup.params,
+        seats: setup.seats,
+        names: vec![args.param.clone(), args.param2.clone()],
+        metrics: metrics.clone(),
+        road: &build,
+        tyre_contact: setup.road.tyre_contact,
+        integrator: setup.integrator,
+        window: window(&setup),
+    };
+    let header: Vec<String> = ["row", "col", "param", "param2", "status"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(metrics.iter().cloned())
+        .collect();
+    let files = [FileSpec {
+        name: "map.csv",
+        header,
+    }];
+    let mut part = staging.part("map", &files, mode == SweepMode::Continuation)?;
+    let bar = Bar::new(sweep.total(), part.done(), setup.json);
+    let format = |c: &Cell, o: &RideOutcome| -> Vec<Rows> {
+        let mut row = vec![
+            Val::Num(c.row as f64),
+            Val::Num(c.col as f64),
+            Val::Num(c.row_value),
+            Val::Num(c.col_value),
+            status(o),
+        ];
+        row.extend(metric_cells(o, metrics.len()));
+        vec![vec![row]]
+    };
+    let control = part.control(args.sweep.max_points);
+    let report = {
+        let mut sink = PartSink::new(&mut part, &format);
+        sweep.run(
+            &task,
+            &[0.0; STATE_LEN],
+            &control,
+            &mut sink,
+            &mut |_, _| bar.inc(),
+        )
+    }
+    .map_err(|e| anyhow!("{e}"))?;
+    bar.finish();
+    if !report.is_finished() {
+        report_stopped(&staging, report.completed, report.total, setup.json);
+        return Ok(());
+    }
+    drop(part);
+    staging.assemble("map.csv", &files[0].header, &["map"])?;
+    let summary = write_map_summary(staging.path(), &identity)?;
+    let elapsed = staging.elapsed_s();
+    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
+    if setup.json {
+        print_json(
+            &json!({"cells": report.total, "metric_range": summary["range"], "out": out, "elapsed_s": elapsed}),
+        );
+    } else {
+        eprintln!(
+            "{} cells in {elapsed:.1} s; wrote {}",
+            report.total,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn identity_metrics(identity: &Value) -> Vec<String> {
+    identity["metrics"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|m| m.as_str().map(str::to_string))
+        .collect()
+}
+
+/// Whether a sweep folder's identity is a ride-metric sweep.
+pub fn is_metric_sweep(identity: &Value) -> bool {
+    !identity_metrics(identity).is_empty()
+}
+
+/// Draw `bifurcation.png` (each metric against the parameter); returns the points.
+pub fn write_bifurcation_summary(dir: &Path, identity: &Value) -> Result<Value> {
+    let metrics = identity_metrics(identity);
+    let table = read_table(dir, "points.csv")?;
+    let x = table.column_f64("param")?;
+    let status = table.column_text("status")?;
+    let mut columns = Vec::new();
+    for m in &metrics {
+        let text = table.column_text(m)?;
+        columns.push(
+            text.iter()
+                .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+                .collect::<Vec<f64>>(),
+        );
+    }
+    let list: Vec<Value> = (0..x.len())
+        .map(|i| {
+            let mut point = json!({"param": x[i], "status": status[i]});
+            for (m, column) in metrics.iter().zip(&columns) {
+                point[m] = if column[i].is_finite() {
+                    json!(column[i])
+                } else {
+                    Value::Null
+                };
+            }
+            point
+        })
+        .collect();
+    let param = identity["param"].as_str().unwrap_or("param");
+    let panels: Vec<Panel> = metrics
+        .iter()
+        .zip(&columns)
+        .map(|(m, y)| {
+            Panel::time_series(
+                Axes::new(m.as_str(), param_label(param), m.as_str()),
+                &[Curve::new(m, &x, y)],
+            )
+        })
+        .collect();
+    let spec = FigureSpec::new(
+        dir.join("bifurcation.png"),
+        format!("Ride metrics against {param}"),
+        param_label(param),
+        "",
+    )
+    .with_size(1000, (320 * metrics.len() as u32 + 120).max(600));
+    multi_panel(&spec, 1, &panels)?;
+    Ok(json!({ "points": list }))
+}
+
+/// Draw `map.png` (the first metric over the grid); returns its range.
+pub fn write_map_summary(dir: &Path, identity: &Value) -> Result<Value> {
+    let metrics = identity_metrics(identity);
+    let table = read_table(dir, "map.csv")?;
+    let row = table.column_f64("row")?;
+    let col = table.column_f64("col")?;
+    let first = table.column_text(&metrics[0])?;
+    let axis = |key: &str| -> Vec<f64> {
+        let g = &identity[key];
+        let (from, step) = (
+            g["from"].as_f64().unwrap_or(0.0),
+            g["step"].as_f64().unwrap_or(1.0),
+        );
+        let count = g["count"].as_u64().unwrap_or(0) as usize;
+        (0..count).map(|i| from + i as f64 * step).collect()
+    };
+    let (y, x) = (axis("grid"), axis("grid2"));
+    let mut cells = vec![f64::NAN; x.len() * y.len()];
+    for r in 0..table.rows.len() {
+        let (i, j) = (row[r] as usize, col[r] as usize);
+        if i < y.len() && j < x.len() {
+            cells[i * x.len() + j] = first[r].parse().unwrap_or(f64::NAN);
+        }
+    }
+    let finite: Vec<f64> = cells.iter().copied().filter(|v| v.is_finite()).collect();
+    let range = (
+        finite.iter().copied().fold(f64::INFINITY, f64::min),
+        finite.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let param = identity["param"].as_str().unwrap_or("param");
+    let param2 = identity["param2"].as_str().unwrap_or("param2");
+    let spec = FigureSpec::new(
+        dir.join("map.png"),
+        format!("{} over {param} and {param2}", metrics[0]),
+        param_label(param2),
+        param_label(param),
+    );
+    let map = Heatmap {
+        x: &x,
+        y: &y,
+        values: HeatmapValues::Continuous {
+            cells: &cells,
+            label: &metrics[0],
+            colormap: Colormap::Viridis,
+        },
+    };
+    ridechaos_plot::heatmap(&spec, &map)?;
+    Ok(json!({ "range": if finite.is_empty() { Value::Null } else { json!([range.0, range.1]) } }))
+}
