@@ -267,3 +267,173 @@ fn a_measured_profile_drives_the_car() {
     );
     assert!(summary["seats"][1]["weighted_rms"].as_f64().unwrap() > 0.01);
 }
+
+fn metric_sweep(dir: &std::path::Path, name: &str, extra: &[&str]) -> Value {
+    json_of(
+        ridechaos()
+            .args(["bifurcation", "--metric", "b_weighted_rms,fl_travel_rms"])
+            .args(["--road", "iso8608:C", "--duration", "5", "--param", "speed"])
+            .args([
+                "--from",
+                "10",
+                "--to",
+                "30",
+                "--step",
+                "10",
+                "--mode",
+                "independent",
+            ])
+            .args(["--json", "--out"])
+            .arg(dir.join(name))
+            .args(extra),
+    )
+}
+
+#[test]
+fn ride_metrics_sweep_over_speed_agree_with_single_rides() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = metric_sweep(dir.path(), "sweep", &["--threads", "2"]);
+    let points = summary["points"].as_array().unwrap();
+    let a_w: Vec<f64> = points
+        .iter()
+        .map(|p| p["b_weighted_rms"].as_f64().unwrap())
+        .collect();
+    // On a w = 2 road the input acceleration PSD grows with speed: so does a_w.
+    assert!(a_w[0] < a_w[1] && a_w[1] < a_w[2], "{a_w:?}");
+    // The point at 20 m/s is the ride at 20 m/s.
+    let ride = json_of(
+        ridechaos()
+            .args([
+                "ride",
+                "--road",
+                "iso8608:C",
+                "--duration",
+                "5",
+                "--speed",
+                "20",
+            ])
+            .args(["--json", "--no-figure", "--out"])
+            .arg(dir.path().join("ride")),
+    );
+    let single = ride["seats"][1]["weighted_rms"].as_f64().unwrap();
+    assert_eq!(single.to_bits(), a_w[1].to_bits());
+    // Thread count and an interrupted run resumed give the same bytes.
+    metric_sweep(dir.path(), "one", &["--threads", "1"]);
+    let stopped = dir.path().join("resumed");
+    ridechaos()
+        .args(["bifurcation", "--metric", "b_weighted_rms,fl_travel_rms"])
+        .args(["--road", "iso8608:C", "--duration", "5", "--param", "speed"])
+        .args([
+            "--from",
+            "10",
+            "--to",
+            "30",
+            "--step",
+            "10",
+            "--mode",
+            "independent",
+            "--max-points",
+            "1",
+            "--out",
+        ])
+        .arg(&stopped)
+        .assert()
+        .success();
+    metric_sweep(dir.path(), "resumed", &["--resume"]);
+    for name in ["one", "resumed"] {
+        for file in ["points.csv", "bifurcation.csv"] {
+            assert_eq!(
+                std::fs::read(dir.path().join("sweep").join(file)).unwrap(),
+                std::fs::read(dir.path().join(name).join(file)).unwrap(),
+                "{name}/{file}"
+            );
+        }
+    }
+}
+
+#[test]
+fn ride_metric_maps_and_their_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = json_of(
+        ridechaos()
+            .args([
+                "map",
+                "--metric",
+                "b_weighted_rms",
+                "--transient",
+                "20",
+                "--periods",
+                "20",
+            ])
+            .args([
+                "--param", "k_b", "--from", "10000", "--to", "20000", "--step", "10000",
+            ])
+            .args([
+                "--param2", "freq", "--from2", "2", "--to2", "3", "--step2", "1",
+            ])
+            .args(["--json", "--out"])
+            .arg(dir.path().join("m")),
+    );
+    assert_eq!(summary["cells"], 4);
+    let csv = std::fs::read_to_string(dir.path().join("m/map.csv")).unwrap();
+    assert!(
+        csv.starts_with("row,col,param,param2,status,b_weighted_rms\n"),
+        "{csv}"
+    );
+    assert!(dir.path().join("m/map.png").is_file());
+    refuses(
+        &[
+            "map", "--metric", "x_rms", "--param", "k_b", "--from", "1e4", "--to", "2e4", "--step",
+            "1e4", "--param2", "freq", "--from2", "2", "--to2", "3", "--step2", "1",
+        ],
+        &["--metric x_rms", "b_weighted_rms"],
+    );
+    refuses(
+        &[
+            "bifurcation",
+            "--metric",
+            "b_vdv",
+            "--param",
+            "speed",
+            "--from",
+            "1",
+            "--to",
+            "2",
+            "--step",
+            "1",
+        ],
+        &["--param speed"],
+    );
+    refuses(
+        &[
+            "bifurcation",
+            "--metric",
+            "b_vdv",
+            "--road",
+            "iso8608:B",
+            "--param",
+            "speed",
+            "--from",
+            "-10",
+            "--to",
+            "10",
+            "--step",
+            "10",
+        ],
+        &["speed = -10"],
+    );
+    refuses(
+        &[
+            "bifurcation",
+            "--param",
+            "k_b",
+            "--from",
+            "1e4",
+            "--to",
+            "2e4",
+            "--step",
+            "1e4",
+        ],
+        &["--coord"],
+    );
+}
