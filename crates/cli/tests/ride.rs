@@ -381,6 +381,45 @@ fn ride_metric_maps_and_their_bad_input() {
         "{csv}"
     );
     assert!(dir.path().join("m/map.png").is_file());
+    // Shards merge into the unsharded bytes.
+    let map = |out: &str, shard: Option<&str>| {
+        let mut cmd = ridechaos();
+        cmd.args([
+            "map",
+            "--metric",
+            "b_weighted_rms",
+            "--transient",
+            "20",
+            "--periods",
+            "20",
+        ])
+        .args([
+            "--param", "k_b", "--from", "10000", "--to", "20000", "--step", "10000",
+        ])
+        .args([
+            "--param2", "freq", "--from2", "2", "--to2", "3", "--step2", "1",
+        ])
+        .arg("--out")
+        .arg(dir.path().join(out));
+        if let Some(s) = shard {
+            cmd.args(["--shard", s]);
+        }
+        cmd.assert().success();
+    };
+    map("s1", Some("1/2"));
+    map("s2", Some("2/2"));
+    ridechaos()
+        .arg("merge")
+        .arg("--out")
+        .arg(dir.path().join("merged"))
+        .arg(dir.path().join("s1"))
+        .arg(dir.path().join("s2"))
+        .assert()
+        .success();
+    assert_eq!(
+        std::fs::read(dir.path().join("m/map.csv")).unwrap(),
+        std::fs::read(dir.path().join("merged/map.csv")).unwrap()
+    );
     refuses(
         &[
             "map", "--metric", "x_rms", "--param", "k_b", "--from", "1e4", "--to", "2e4", "--step",

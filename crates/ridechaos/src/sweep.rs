@@ -57,10 +57,14 @@ pub fn parse_coords(names: &[String], vehicle: &Vehicle) -> Result<Vec<Coord>> {
 
 /// The unit of a parameter, from [`Params::INFO`].
 pub fn param_unit(name: &str) -> &'static str {
-    Params::INFO
-        .iter()
-        .find(|i| i.name == name)
-        .map_or("-", |i| i.unit)
+    match name {
+        "speed" => "m/s",
+        "road_gd" => "m^3",
+        _ => Params::INFO
+            .iter()
+            .find(|i| i.name == name)
+            .map_or("-", |i| i.unit),
+    }
 }
 
 /// `name (unit)` for an axis label.
