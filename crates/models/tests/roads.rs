@@ -361,7 +361,7 @@ fn small_random_road_seat_acceleration_matches_the_linearised_prediction() {
     let ratio = (hi / lo).powf(1.0 / points as f64);
     for i in 0..points {
         let f = lo * ratio.powf(i as f64 + 0.5);
-        let df = lo * ratio.powi(i as i32) * (ratio - 1.0);
+        let df = lo * ratio.powi(i) * (ratio - 1.0);
         let delay = Complex::new(0.0, -TAU * f * WHEELBASE / speed).exp();
         let left = seat_transfer(f, 0) + seat_transfer(f, 2) * delay;
         let right = seat_transfer(f, 1) + seat_transfer(f, 3) * delay;

@@ -425,7 +425,7 @@ fn parse_part(spec: &str) -> Result<Option<Part>> {
             "depth is positive (the pothole goes down by it)".into(),
         ));
     }
-    if !(length > 0.0) {
+    if length <= 0.0 {
         return Err(fail(format!("length = {length}: must be positive")));
     }
     if start < 0.0 {

@@ -106,7 +106,7 @@ mod tests {
                 start: 10.0,
                 tracks: Tracks::Left,
             };
-            assert_eq!(e.at(9.0).height, [0.0, 0.0]);
+            assert!(e.at(9.0).height.iter().all(|h| h.abs() < 1e-300));
             let top = e.at(10.25).height[0];
             assert!(
                 (top - if shape == EventShape::Step {
@@ -117,7 +117,7 @@ mod tests {
                 .abs()
                     < 1e-12
             );
-            assert_eq!(e.at(10.25).height[1], 0.0);
+            assert!(e.at(10.25).height[1].abs() < 1e-300);
             let after = e.at(12.0).height[0];
             assert!((after - if shape == EventShape::Step { 0.08 } else { 0.0 }).abs() < 1e-15);
             // Slope is the derivative of the height (central difference).

@@ -186,8 +186,9 @@ mod tests {
                 assert!((fd - at.slope[0]).abs() < 1e-5, "slope at {x}");
             }
         }
-        assert_eq!(p.at(-5.0).height, [0.0, 0.0]);
-        assert_eq!(p.at(10.0).height, [0.0, 0.02]);
+        assert!(p.at(-5.0).height.iter().all(|h| h.abs() < 1e-300));
+        let end = p.at(10.0).height;
+        assert!(end[0].abs() < 1e-300 && (end[1] - 0.02).abs() < 1e-15);
     }
 
     #[test]
