@@ -73,6 +73,28 @@ fn ride_on_a_class_c_road_reports_every_seat_and_corner() {
     let manifest: Value =
         serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["integrator"]["road"]["profile"][0], "iso8608:C");
+    // Another seed, another road.
+    let other = json_of(
+        ridechaos()
+            .args([
+                "ride",
+                "--road",
+                "iso8608:C",
+                "--speed",
+                "20",
+                "--duration",
+                "10",
+            ])
+            .args(["--road-seed", "2", "--json", "--no-figure", "--out"])
+            .arg(dir.path().join("seed2")),
+    );
+    assert_ne!(
+        other["seats"][1]["weighted_rms"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        seats[1]["weighted_rms"].as_f64().unwrap().to_bits()
+    );
     // Same command, same bytes.
     let (again, _) = run("b");
     for file in ["ride.json", "weighted_acceleration.csv"] {

@@ -9,5 +9,5 @@ pub mod vehicle;
 /// One line per model: name and description.
 pub const MODELS: &[(&str, &str)] = &[(
     "full-vehicle",
-    "nonlinear full-vehicle model with 0-4 passengers (7-11 DOF), sinusoidal road with phase delays",
+    "nonlinear full-vehicle model with 0-4 passengers (7-11 DOF) on the paper's phased sinusoid or roads along the distance (ISO 8608, bumps, measured profiles), bilateral or unilateral tyres",
 )];

@@ -1,4 +1,4 @@
-//! Road and tyre options: from `--road`/`--road-csv`/`--speed`/`--seed`/`--coherence`/
+//! Road and tyre options: from `--road`/`--road-csv`/`--speed`/`--road-seed`/`--coherence`/
 //! `--duration`/`--tyre-contact` and the `[road]` table to a validated road.
 
 use std::path::PathBuf;
@@ -35,9 +35,9 @@ pub struct RoadOptions {
         arg(long, value_name = "M/S", allow_negative_numbers = true)
     )]
     pub speed: Option<f64>,
-    /// Seed of the ISO 8608 profile's phases [default: 1].
+    /// Seed of the ISO 8608 profile's phases and frequencies [default: 1].
     #[cfg_attr(feature = "clap", arg(long, value_name = "N"))]
-    pub seed: Option<u64>,
+    pub road_seed: Option<u64>,
     /// Left-right coherence factor c in [0, 1] of the ISO 8608 profile: right = c left +
     /// sqrt(1 - c^2) independent [default: 0, independent tracks].
     #[cfg_attr(
@@ -153,13 +153,13 @@ impl RoadSetup {
             ));
         }
         let speed = args.speed.or(table.speed);
-        let seed = args.seed.or(table.seed);
+        let seed = args.road_seed.or(table.seed);
         let coherence = args.coherence.or(table.coherence);
         let duration = args.duration.or(table.duration);
         if !along {
             for (given, name) in [
                 (speed.is_some(), "--speed"),
-                (seed.is_some(), "--seed"),
+                (seed.is_some(), "--road-seed"),
                 (coherence.is_some(), "--coherence"),
                 (duration.is_some(), "--duration"),
             ] {
