@@ -6,7 +6,10 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
 use ridechaos_core::integrate::{Rk4, Stepper};
 use ridechaos_core::{Linearized, System};
-use ridechaos_models::vehicle::{Params, Seats, Vehicle, STATE_LEN};
+use ridechaos_models::vehicle::{
+    AnyRoad, FullVehicle, Params, Profile, RandomProfile, RandomProfileSpec, Seats, TrackRoad,
+    TyreContact, Vehicle, STATE_LEN,
+};
 
 fn moving_state(vehicle: &Vehicle) -> [f64; STATE_LEN] {
     let mut y = [0.0; STATE_LEN];
@@ -27,6 +30,24 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("rhs 11-DOF general powf", |b| {
         b.iter(|| general.rhs(black_box(0.123), black_box(&y)))
+    });
+    let unilateral = Vehicle::new(&params, Seats::all())
+        .unwrap()
+        .with_tyre_contact(TyreContact::Unilateral);
+    c.bench_function("rhs 11-DOF unilateral tyres", |b| {
+        b.iter(|| unilateral.rhs(black_box(0.123), black_box(&y)))
+    });
+    let profile = Profile {
+        random: Some(RandomProfile::new(
+            RandomProfileSpec::class('C', 1, 0.0).unwrap(),
+            1300.0,
+        )),
+        ..Profile::default()
+    };
+    let road = AnyRoad::Track(TrackRoad::new(profile, 20.0, params.a + params.b));
+    let on_road = FullVehicle::with_road(&params, Seats::all(), road, true).unwrap();
+    c.bench_function("rhs 11-DOF ISO 8608 class C road at 20 m/s", |b| {
+        b.iter(|| on_road.rhs(black_box(12.345), black_box(&y)))
     });
     c.bench_function("rhs + jvp 11-DOF (dual numbers)", |b| {
         b.iter(|| vehicle.jvp(black_box(0.123), black_box(&y), black_box(&v)))
