@@ -386,3 +386,70 @@ fn the_paper_road_through_any_road_gives_the_paper_bytes() {
         assert!(ya.iter().zip(yb).all(|(p, q)| p.to_bits() == q.to_bits()));
     }
 }
+
+#[test]
+fn the_jacobian_follows_the_unilateral_law_in_and_out_of_contact() {
+    // A state with the front-left wheel 5 cm up (airborne: its tyre is stretched past the
+    // static deflection of about 2.4 cm) and the others in contact: the dual-number
+    // Jacobian-vector products match central differences of the lane-parallel right-hand
+    // side, and the airborne wheel's column has no tyre stiffness in it.
+    let params = Params::default();
+    let flat = SineRoad::new(0.0, 3.2, 0.0, 0.0);
+    let v = vehicle(&params, flat, TyreContact::Unilateral);
+    let mut y = [0.0; STATE_LEN];
+    let zu_fl = v.index_of("zu_fl").unwrap();
+    y[zu_fl] = 0.05;
+    y[v.index_of("z_s").unwrap()] = 0.004;
+    // Every suspension moving, away from the damper's switch at zero rate.
+    for (name, rate) in [
+        ("zu_fl_dot", -0.2),
+        ("zu_fr_dot", 0.15),
+        ("zu_rl_dot", -0.12),
+        ("zu_rr_dot", 0.1),
+    ] {
+        y[v.index_of(name).unwrap()] = rate;
+    }
+    assert!(v.corner_readings(0.0, &y)[0].airborne);
+    assert!(!v.corner_readings(0.0, &y)[3].airborne);
+    let n = 2 * v.dof();
+    for j in 0..n {
+        let mut e = [0.0; STATE_LEN];
+        e[j] = 1.0;
+        let jv = v.jvp(0.0, &y, &e);
+        let h = 1e-7;
+        let (mut plus, mut minus) = (y, y);
+        plus[j] += h;
+        minus[j] -= h;
+        let (fp, fm) = (v.rhs(0.0, &plus), v.rhs(0.0, &minus));
+        for i in 0..n {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            let scale = 1.0 + fd.abs();
+            assert!(
+                (jv[i] - fd).abs() < 1e-4 * scale,
+                "d f{i}/d y{j}: {} vs {fd}",
+                jv[i]
+            );
+        }
+    }
+    // The airborne wheel feels no tyre: against the bilateral law at the same state,
+    // d(zu_fl'')/d(zu_fl) lacks exactly the tyre's tangent stiffness over the unsprung mass,
+    // n K (u - u0)^(n - 1) with K = 100^(n-1) k_usf.
+    let bilateral = vehicle(
+        &params,
+        SineRoad::new(0.0, 3.2, 0.0, 0.0),
+        TyreContact::Bilateral,
+    );
+    let mut e = [0.0; STATE_LEN];
+    e[zu_fl] = 1.0;
+    let row = v.dof() + zu_fl;
+    let missing = (v.jvp(0.0, &y, &e)[row] - bilateral.jvp(0.0, &y, &e)[row]) * params.m_uf;
+    let stretch = 0.05 - v.statics()[0].tyre_deflection;
+    let tangent = params.n_usf
+        * 100f64.powf(params.n_usf - 1.0)
+        * params.k_usf
+        * stretch.powf(params.n_usf - 1.0);
+    assert!(
+        (missing / tangent - 1.0).abs() < 1e-9,
+        "{missing} vs {tangent} N/m"
+    );
+}
