@@ -31,6 +31,8 @@ pub trait Lane:
     fn sqrt(self) -> Self;
     /// Lane by lane `if self >= 0 { a } else { b }` (NaN takes `b`).
     fn select_nonnegative(self, a: Self, b: Self) -> Self;
+    /// Lane by lane `if self < 0 { a } else { b }` (NaN takes `b`).
+    fn select_negative(self, a: Self, b: Self) -> Self;
     /// Lane by lane `if |self| < limit { 0 } else { value }` (NaN takes `value`).
     fn zero_where_below(self, limit: f64, value: Self) -> Self;
     /// Whether `|x| > limit` in some lane.
@@ -62,6 +64,14 @@ impl Lane for f64 {
     #[inline(always)]
     fn select_nonnegative(self, a: Self, b: Self) -> Self {
         if self >= 0.0 {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn select_negative(self, a: Self, b: Self) -> Self {
+        if self < 0.0 {
             a
         } else {
             b
@@ -147,6 +157,16 @@ impl<const L: usize> Lane for Pack<L> {
     fn select_nonnegative(self, a: Self, b: Self) -> Self {
         Pack(std::array::from_fn(|k| {
             if self.0[k] >= 0.0 {
+                a.0[k]
+            } else {
+                b.0[k]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn select_negative(self, a: Self, b: Self) -> Self {
+        Pack(std::array::from_fn(|k| {
+            if self.0[k] < 0.0 {
                 a.0[k]
             } else {
                 b.0[k]

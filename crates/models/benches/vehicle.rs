@@ -10,7 +10,8 @@ use ridechaos_core::lanes::Bundle;
 use ridechaos_core::simulation::Window;
 use ridechaos_core::{Linearized, System};
 use ridechaos_models::vehicle::{
-    simulate_vehicles, LaneWidth, Params, Seats, Vehicle, VehicleEnsemble, STATE_LEN,
+    simulate_vehicles, AnyRoad, FullVehicle, LaneWidth, Params, Profile, RandomProfile,
+    RandomProfileSpec, Seats, TrackRoad, TyreContact, Vehicle, VehicleEnsemble, STATE_LEN,
 };
 
 fn moving_state(vehicle: &Vehicle) -> [f64; STATE_LEN] {
@@ -32,6 +33,24 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("rhs 11-DOF general powf", |b| {
         b.iter(|| general.rhs(black_box(0.123), black_box(&y)))
+    });
+    let unilateral = Vehicle::new(&params, Seats::all())
+        .unwrap()
+        .with_tyre_contact(TyreContact::Unilateral);
+    c.bench_function("rhs 11-DOF unilateral tyres", |b| {
+        b.iter(|| unilateral.rhs(black_box(0.123), black_box(&y)))
+    });
+    let profile = Profile {
+        random: Some(RandomProfile::new(
+            RandomProfileSpec::class('C', 1, 0.0).unwrap(),
+            1300.0,
+        )),
+        ..Profile::default()
+    };
+    let road = AnyRoad::Track(TrackRoad::new(profile, 20.0, params.a + params.b));
+    let on_road = FullVehicle::with_road(&params, Seats::all(), road, true).unwrap();
+    c.bench_function("rhs 11-DOF ISO 8608 class C road at 20 m/s", |b| {
+        b.iter(|| on_road.rhs(black_box(12.345), black_box(&y)))
     });
     c.bench_function("rhs + jvp 11-DOF (dual numbers)", |b| {
         b.iter(|| vehicle.jvp(black_box(0.123), black_box(&y), black_box(&v)))

@@ -409,6 +409,9 @@ fn fast_path_gives_the_bits_of_the_scalar_reference() {
             for vehicle in [
                 Vehicle::new(&params, seats).unwrap(),
                 Vehicle::with_general_powers(&params, seats).unwrap(),
+                Vehicle::new(&params, seats)
+                    .unwrap()
+                    .with_tyre_contact(ridechaos_models::vehicle::TyreContact::Unilateral),
             ] {
                 for _ in 0..100 {
                     // Angles beyond the series limit now and then.

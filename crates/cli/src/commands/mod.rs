@@ -11,6 +11,8 @@ pub mod modes;
 mod params;
 pub mod poincare;
 pub mod reproduce;
+pub mod ride;
+mod ride_sweep;
 pub mod simulate;
 pub mod spectrum;
 
@@ -34,6 +36,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Map(args) => map::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Ride(args) => ride::run(&args),
     }
 }
 

@@ -6,6 +6,7 @@
 
 use ridechaos_core::lanes::Lane;
 
+use super::contact::TyreContact;
 use super::model::{Power, STATE_LEN};
 use super::trig;
 
@@ -25,6 +26,7 @@ fn signed_pow<T: Lane>(power: Power, x: T) -> T {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Coefficients<T> {
     pub seats: usize,
+    pub tyre_contact: TyreContact,
     pub seat_x: [T; 4],
     pub seat_y: [T; 4],
     pub seat_stiffness: [T; 4],
@@ -53,6 +55,7 @@ impl Coefficients<f64> {
     /// Whether `other` can share lanes with `self`: same seats and spring laws.
     pub fn lanes_with(&self, other: &Self) -> bool {
         self.seats == other.seats
+            && self.tyre_contact == other.tyre_contact
             && self.suspension_power == other.suspension_power
             && self.tyre_power == other.tyre_power
     }
@@ -69,6 +72,7 @@ impl Coefficients<f64> {
         let c = vehicles[0];
         Coefficients {
             seats: c.seats,
+            tyre_contact: c.tyre_contact,
             seat_x: four(&|c| c.seat_x),
             seat_y: four(&|c| c.seat_y),
             seat_stiffness: four(&|c| c.seat_stiffness),
@@ -156,6 +160,11 @@ impl<T: Lane> Coefficients<T> {
                 q[3 + j] - road_height[j] - self.tyre_deflection[j],
             ) * self.tyre_coefficient[j]
                 + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
+            // As `TyreContact::transmitted`: a unilateral tyre only pushes.
+            let tyre = match self.tyre_contact {
+                TyreContact::Bilateral => tyre,
+                TyreContact::Unilateral => tyre.select_negative(tyre, zero),
+            };
             wheel_acc[j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
         }
         // Fixed-length blocks written in order, each overwriting the tail of the previous one
