@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod error;
 pub mod integrate;
 pub mod observe;
+pub mod periodic;
 pub mod problems;
 pub mod simulation;
 pub mod state;
