@@ -275,7 +275,7 @@ fn minimal_period<S: Linearized<N>, const N: usize>(
     k: u64,
     settings: &ShootingSettings,
 ) -> Option<u64> {
-    (1..k).filter(|d| k % d == 0).find(|&d| {
+    (1..k).filter(|d| k.is_multiple_of(*d)).find(|&d| {
         map.advance(y, d)
             .map(|p| max_difference(&p, y, map.dim()) <= settings.repeat_tolerance)
             .unwrap_or(false)
