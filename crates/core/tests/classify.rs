@@ -2,7 +2,7 @@
 
 use ridechaos_core::analysis::classify::{classify, ClassifySettings, Indicators, Verdict};
 use ridechaos_core::integrate::Integrator;
-use ridechaos_core::problems::{Blowup, Duffing, ForcedLinearOscillator, Torus};
+use ridechaos_core::problems::{Blowup, Duffing, ForcedLinearOscillator, ForcedVanDerPol, Torus};
 use ridechaos_core::simulation::Window;
 
 fn window(transient: u64, kept: u64) -> Window {
@@ -58,7 +58,35 @@ fn forced_damped_oscillator_is_periodic_1_with_exponent_minus_zeta_omega_n() {
 }
 
 #[test]
-fn torus_is_quasi_periodic_with_small_zero_one_statistic() {
+fn forced_van_der_pol_torus_is_quasi_periodic_with_its_rotation_number() {
+    let system = ForcedVanDerPol::off_resonance();
+    let c = classify(
+        &system,
+        &rk4(200),
+        [2.0, 0.0],
+        &window(300, 2000),
+        &settings(),
+        ALL,
+    );
+    assert_eq!(c.verdict, Verdict::QuasiPeriodic, "{c:?}");
+    let exponent = c.evidence.exponent.unwrap();
+    assert!(exponent.zero && !exponent.positive, "{exponent:?}");
+    let k = c.evidence.zero_one_k.unwrap();
+    assert!(k < 0.2, "K = {k}");
+    // Angles turn counter-clockwise in the (x, x') plane, the motion clockwise: the measured
+    // number is 1 - the free one, which the weak forcing shifts by a little.
+    let rho = c.evidence.rotation_number.unwrap();
+    let free = system.free_rotation_number();
+    assert!((rho - (1.0 - free)).abs() < 0.01, "{rho} vs 1 - {free}");
+    let t = 2.0 * std::f64::consts::PI / system.omega;
+    assert!((c.evidence.secondary_frequency_hz.unwrap() - rho / t).abs() < 1e-12);
+}
+
+#[test]
+fn a_section_that_never_repeats_with_a_negative_exponent_is_undetermined() {
+    // The oscillator forced at two incommensurate frequencies has a dense closed curve as
+    // its section, but its exponent is -zeta omega_n (the second forcing phase is no state):
+    // neither a torus with a zero exponent nor a confirmed periodic orbit.
     let c = classify(
         &Torus::default(),
         &rk4(200),
@@ -67,14 +95,13 @@ fn torus_is_quasi_periodic_with_small_zero_one_statistic() {
         &settings(),
         ALL,
     );
-    assert_eq!(c.verdict, Verdict::QuasiPeriodic, "{c:?}");
-    let k = c.evidence.zero_one_k.unwrap();
-    assert!(k < 0.1, "K = {k}");
-    let rho = c.evidence.rotation_number.unwrap();
-    let expect = Torus::default().rotation_number();
-    // Angles are measured counter-clockwise in the (x, x') plane, where the motion turns
-    // clockwise: the measured number is 1 - ratio mod 1.
-    assert!((rho - (1.0 - expect)).abs() < 1e-3, "{rho} vs 1 - {expect}");
+    assert_eq!(c.verdict, Verdict::Undetermined, "{c:?}");
+    let exponent = c.evidence.exponent.unwrap();
+    assert!(exponent.negative);
+    assert!((exponent.block_mean + 0.1).abs() < 1e-3);
+    let reason = c.reason.unwrap();
+    assert!(reason.contains("SE below zero"), "{reason}");
+    assert!(c.advice.unwrap().contains("--transient"));
 }
 
 #[test]
@@ -212,4 +239,32 @@ fn a_slowly_settling_period_1_orbit_is_periodic() {
         no_indicators,
     );
     assert_ne!(c.verdict, Verdict::Periodic, "{c:?}");
+}
+
+#[test]
+fn classify_reports_the_exponent_lyapunov_computes_over_the_same_window() {
+    use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
+    let duffing = Duffing::double_well(0.5);
+    let c = classify(
+        &duffing,
+        &rk4(200),
+        [1.0, 0.0],
+        &window(100, 400),
+        &settings(),
+        ALL,
+    );
+    let alone = max_exponent(
+        &duffing,
+        [1.0, 0.0],
+        &LyapunovSettings {
+            integrator: rk4(200),
+            transient_periods: 100,
+            periods: 400,
+            ..LyapunovSettings::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(c.mle_per_s.unwrap().to_bits(), alone.maximal().to_bits());
+    let e = c.evidence.exponent.unwrap();
+    assert_eq!(e.block_mean.to_bits(), alone.convergence.block_mean.to_bits());
 }

@@ -9,8 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use ridechaos_core::integrate::{integrate, Dop853, Dop853Settings};
 use ridechaos_core::observe::GridSampler;
 use ridechaos_core::problems::{
-    Blowup, Duffing, ForcedLinearOscillator, HarmonicOscillator, LinearSystem, Lorenz, Rossler,
-    Torus, GOLDEN_RATIO,
+    Blowup, Duffing, ForcedLinearOscillator, ForcedVanDerPol, HarmonicOscillator, LinearSystem,
+    Lorenz, Rossler, Torus, GOLDEN_RATIO,
 };
 use ridechaos_core::{Linearized, System};
 
@@ -64,6 +64,7 @@ fn jacobian_vector_products_match_finite_differences() {
     check_jvp(&Lorenz::default(), 30.0, 3);
     check_jvp(&Rossler::default(), 15.0, 4);
     check_jvp(&Duffing::double_well(0.3), 2.0, 5);
+    check_jvp(&ForcedVanDerPol::off_resonance(), 3.0, 6);
     check_jvp(&Duffing::hardening(1.4), 2.0, 6);
     check_jvp(
         &ForcedLinearOscillator {

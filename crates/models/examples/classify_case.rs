@@ -1,7 +1,8 @@
-//! Classify the paper's default case (or `phase_fr` given as the first argument) and print
-//! the verdict with its evidence.
+//! Classify the paper's default case (or `phase_fr` given as the first argument, RK4 steps
+//! per period as the second, the seats as the third: `all`, `none` or a list such as `a,d`)
+//! and print the verdict with its evidence.
 //!
-//! `cargo run --release -p ridechaos-models --example classify_case -- 66`
+//! `cargo run --release -p ridechaos-models --example classify_case -- 51 200 none`
 
 use ridechaos_core::analysis::classify::{classify, ClassifySettings, Indicators};
 use ridechaos_core::integrate::Integrator;
@@ -17,7 +18,10 @@ fn main() {
     let steps: u32 = args
         .next()
         .map_or(200, |s| s.parse().expect("steps per period"));
-    let vehicle = Vehicle::new(&params, Seats::all()).expect("valid parameters");
+    let seats = args
+        .next()
+        .map_or(Seats::all(), |s| Seats::parse(&s).expect("seats"));
+    let vehicle = Vehicle::new(&params, seats).expect("valid parameters");
     let window = Window {
         transient_periods: 300,
         kept_periods: 1000,
@@ -50,5 +54,8 @@ fn main() {
         c.mle_per_s,
         start.elapsed().as_secs_f64()
     );
+    if let Some(r) = &c.reason {
+        println!("reason: {r}");
+    }
     println!("{:?}", c.evidence);
 }

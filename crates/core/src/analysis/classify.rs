@@ -1,31 +1,45 @@
-//! The verdict on a motion: equilibrium, periodic (period k), quasi-periodic, chaotic or
-//! diverged, with the evidence behind it.
+//! The verdict on a motion: equilibrium, periodic (period k), quasi-periodic, chaotic,
+//! diverged or undetermined, with the evidence behind it.
 //!
 //! # Decision rules
+//! No verdict is a fallback: each needs its own evidence, and a motion that has none is
+//! **undetermined**, with the reason and what to change.
 //! 1. An integration that leaves the divergence bound is **diverged**.
 //! 2. If every coordinate stays within `equilibrium_tol` over the kept window (section and
 //!    time series), the motion is an **equilibrium**.
-//! 3. If the stroboscopic section repeats with a period `k <= k_max`, within a tolerance
-//!    relative to the section's size ([`detect_period`]) and never below `motion_rel_tol`
-//!    times the range of the motion, the motion is **periodic(k)**.
-//! 4. Otherwise the motion is **quasi-periodic** or **chaotic**. The decision uses the
-//!    maximal Lyapunov exponent when it was computed, and the 0-1 test otherwise:
-//!    - the exponent counts as positive only when its block estimate (over the second half
-//!      of the run, free of the `1/t` tail of the running estimate) exceeds both three
-//!      standard errors and `lambda_floor_per_period / T`; a positive finite-time running
-//!      estimate alone never makes chaos;
-//!    - the 0-1 statistic `K` of the section series of the observable: chaos when
-//!      `K > zero_one_threshold`.
+//! 3. **periodic(k)** only when a periodic orbit is confirmed: the section suggests a
+//!    candidate period (it repeats with a period `k <= max_period`, default 64, within a
+//!    tolerance relative to the section's size and never below `motion_rel_tol` times the
+//!    motion's range, [`detect_period`]), Newton shooting on `P^k` from the last section
+//!    point converges (residual at most [`ShootingSettings::tolerance`]), the orbit's minimal
+//!    period is `k` (a divisor is tried first), every Floquet multiplier lies inside the
+//!    unit circle, and the orbit lies within `orbit_distance_rel` times the motion's range of
+//!    the last section point (it is the attractor the trajectory is on). When the exponent
+//!    is significantly negative but the section does not repeat, a period-1 orbit is tried
+//!    as well (a slowly settling focus).
+//! 4. **chaotic** only when the maximal exponent is significantly positive: its block
+//!    estimate (over the second half of the kept window, free of the `1/t` tail of the
+//!    running estimate) exceeds three standard errors and the floor
+//!    `lambda_floor_per_period / T`. The 0-1 test corroborates and never decides: a
+//!    disagreement is recorded in the notes.
+//! 5. **quasi-periodic** only when the exponent is consistent with zero,
+//!    `|block estimate| <= max(3 SE, floor)`, and no periodic orbit is confirmed; the
+//!    rotation number of the observable's section and the secondary frequency it implies
+//!    are reported.
+//! 6. Otherwise (no exponent computed, an exponent significantly negative without a
+//!    confirmed orbit, or one between zero and significance) the motion is
+//!    **undetermined**.
 //!
-//!    When both are available and disagree, the exponent decides and the evidence records
-//!    the disagreement.
+//! The exponent is measured over the kept window from the state at the end of the
+//! transient, exactly the run [`max_exponent`](super::lyapunov::max_exponent) makes after
+//! integrating the same transient, so `classify` and `lyapunov` report the same number for
+//! the same case and window.
 //!
-//! Spectral lines, the rotation number and the distinct section points are recorded as
-//! further evidence.
+//! Spectral lines and the distinct section points are recorded as further evidence.
 
 use serde::Serialize;
 
-use super::lyapunov::{max_exponent, LyapunovSettings};
+use super::lyapunov::{max_exponent_from, Convergence, LyapunovSettings};
 use super::period::{detect_period, PeriodParams, Periodicity};
 use super::rotation::{rotation_number, RotationNumber};
 use super::spectrum::{periodogram, PeriodogramParams};
@@ -33,6 +47,7 @@ use super::zero_one::{zero_one_test, ZeroOneParams};
 use crate::analysis::lines::{find_lines, LineParams};
 use crate::error::IntegrationError;
 use crate::integrate::Integrator;
+use crate::periodic::shooting::{find_periodic_orbit, PeriodicOrbit, ShootingSettings};
 use crate::simulation::{simulate, Trajectory, Window};
 use crate::system::Linearized;
 
@@ -50,6 +65,8 @@ pub enum Verdict {
     Chaotic,
     /// The simulation diverged.
     Diverged,
+    /// The evidence supports no verdict; see [`Classification::reason`].
+    Undetermined,
 }
 
 impl Verdict {
@@ -61,6 +78,7 @@ impl Verdict {
             Verdict::QuasiPeriodic => "quasi-periodic",
             Verdict::Chaotic => "chaotic",
             Verdict::Diverged => "diverged",
+            Verdict::Undetermined => "undetermined",
         }
     }
 
@@ -73,20 +91,26 @@ impl Verdict {
 /// Settings of the classifier.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ClassifySettings {
-    /// Period detection on the section.
+    /// Period detection on the section (its `k_max` is raised to `max_period`).
     pub period: PeriodParams,
+    /// Largest candidate period confirmed by Newton shooting.
+    pub max_period: usize,
+    /// Newton shooting (its integrator and largest step are the classification's).
+    pub shooting: ShootingSettings,
+    /// Largest distance (max-norm, relative to the motion's range) between the last section
+    /// point and a confirmed orbit.
+    pub orbit_distance_rel: f64,
     /// 0-1 test.
     pub zero_one: ZeroOneParams,
-    /// `K` above which the 0-1 test says chaos.
+    /// `K` above which the 0-1 test says chaos (corroboration only).
     pub zero_one_threshold: f64,
     /// Largest coordinate range (state units) that still counts as rest.
     pub equilibrium_tol: f64,
     /// Floor of the period-detection tolerance relative to the motion's range over the kept
-    /// window: a section that moves less than this fraction of the motion repeats. Without
-    /// it, a period-1 orbit (whose section has no size of its own) would have to settle to
-    /// the absolute floor of [`PeriodParams`].
+    /// window: a section that moves less than this fraction of the motion repeats.
     pub motion_rel_tol: f64,
-    /// Least exponent, per forcing period, that counts as positive (`lambda T`).
+    /// Least exponent, per forcing period, that counts as positive (`lambda T`); also the
+    /// half-width of the band around zero within which an exponent counts as zero.
     pub lambda_floor_per_period: f64,
     /// Index of the state component whose section series feeds the 0-1 test and the
     /// spectrum.
@@ -99,6 +123,9 @@ impl Default for ClassifySettings {
     fn default() -> Self {
         ClassifySettings {
             period: PeriodParams::default(),
+            max_period: 64,
+            shooting: ShootingSettings::default(),
+            orbit_distance_rel: 0.05,
             zero_one: ZeroOneParams::default(),
             zero_one_threshold: 0.5,
             equilibrium_tol: 1e-9,
@@ -119,10 +146,62 @@ pub struct ExponentEvidence {
     pub block_mean: f64,
     /// Its standard error (1/s).
     pub standard_error: f64,
+    /// The floor (1/s): `lambda_floor_per_period / T`.
+    pub floor: f64,
     /// Whether the running estimate has settled.
     pub converged: bool,
-    /// Whether the exponent counts as positive (see the module docs).
+    /// Whether the exponent is significantly positive (see the module docs).
     pub positive: bool,
+    /// Whether it is consistent with zero.
+    pub zero: bool,
+    /// Whether it is significantly negative.
+    pub negative: bool,
+}
+
+impl ExponentEvidence {
+    /// The evidence of a block-statistics summary with the floor `floor` (1/s).
+    pub fn from_convergence(running_estimate: f64, c: &Convergence, floor: f64) -> Self {
+        let (mean, se) = (c.block_mean, c.standard_error);
+        let band = (3.0 * se).max(floor);
+        ExponentEvidence {
+            running_estimate,
+            block_mean: mean,
+            standard_error: se,
+            floor,
+            converged: c.converged,
+            positive: mean > 3.0 * se && mean > floor,
+            zero: mean.abs() <= band,
+            negative: mean < -band,
+        }
+    }
+
+    /// The block estimate in standard errors.
+    pub fn standard_errors(&self) -> f64 {
+        self.block_mean / self.standard_error
+    }
+}
+
+/// The periodic orbit Newton found from the last section point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OrbitEvidence {
+    /// Period tried (forcing periods).
+    pub candidate_period: u64,
+    /// Whether Newton converged.
+    pub converged: bool,
+    /// Minimal period of the converged orbit.
+    pub period: u64,
+    /// `max |P^k(y) - y|` at the end of the solve (state units).
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Largest multiplier modulus.
+    pub max_abs_multiplier: f64,
+    /// Whether every multiplier lies inside the unit circle.
+    pub stable: bool,
+    /// Max-norm distance from the last section point (state units).
+    pub distance: f64,
+    /// Angle of the leading complex pair (turns per iterate), when there is one.
+    pub complex_pair_angle_turns: Option<f64>,
 }
 
 /// The evidence behind a verdict.
@@ -132,12 +211,16 @@ pub struct Evidence {
     pub section_points: usize,
     /// Distinct section points (clusters within the period tolerance).
     pub distinct_section_points: Option<usize>,
+    /// Period the section suggests (before Newton's confirmation).
+    pub section_period: Option<usize>,
     /// Attractor size: the largest coordinate range over the section (state units).
     pub attractor_size: Option<f64>,
     /// Period-detection tolerance (state units).
     pub section_tolerance: Option<f64>,
     /// Largest range of any coordinate over the kept window (state units).
     pub motion_range: Option<f64>,
+    /// The orbit Newton found, when a candidate period was tried.
+    pub orbit: Option<OrbitEvidence>,
     /// 0-1 statistic `K` of the observable's section series.
     pub zero_one_k: Option<f64>,
     /// The maximal exponent, when computed.
@@ -149,6 +232,9 @@ pub struct Evidence {
     pub broadband_fraction: Option<f64>,
     /// Rotation number of the observable's section (turns per period), when quasi-periodic.
     pub rotation_number: Option<f64>,
+    /// Secondary frequency `rho / T` (Hz, modulo the forcing frequency), when
+    /// quasi-periodic.
+    pub secondary_frequency_hz: Option<f64>,
     /// Time (s) at which the simulation diverged.
     pub diverged_at: Option<f64>,
     /// Remarks: failed sub-analyses, disagreements between indicators.
@@ -164,6 +250,10 @@ pub struct Classification {
     pub period: Option<usize>,
     /// Maximal Lyapunov exponent (1/s, final running estimate), when computed.
     pub mle_per_s: Option<f64>,
+    /// Why the motion is undetermined.
+    pub reason: Option<String>,
+    /// What to change to decide it.
+    pub advice: Option<String>,
     /// Why.
     pub evidence: Evidence,
 }
@@ -180,6 +270,8 @@ impl Classification {
             verdict: Verdict::Diverged,
             period: None,
             mle_per_s: None,
+            reason: None,
+            advice: None,
             evidence: Evidence {
                 diverged_at: Some(t),
                 notes: vec![error.to_string()],
@@ -187,87 +279,24 @@ impl Classification {
             },
         }
     }
-}
 
-/// Verdict from the stroboscopic section (points: the active state components at
-/// `t = nT`), with the 0-1 test deciding between quasi-periodic and chaotic motion.
-///
-/// `motion_range` is the largest coordinate range over the whole kept window, when known:
-/// a period-1 orbit has a section that does not move, so the section alone cannot tell it
-/// from rest. Without it, a motionless section counts as an equilibrium.
-pub fn classify_section<P: AsRef<[f64]>>(
-    section: &[P],
-    motion_range: Option<f64>,
-    settings: &ClassifySettings,
-) -> Classification {
-    let mut evidence = Evidence {
-        section_points: section.len(),
-        ..Evidence::default()
-    };
-    let range = motion_range.unwrap_or(0.0).max(coordinate_range(section));
-    evidence.motion_range = Some(range);
-    if range <= settings.equilibrium_tol {
-        return Classification {
-            verdict: Verdict::Equilibrium,
-            period: None,
-            mle_per_s: None,
+    fn with(verdict: Verdict, period: Option<usize>, evidence: Evidence) -> Self {
+        Classification {
+            verdict,
+            period,
+            mle_per_s: evidence.exponent.map(|e| e.running_estimate),
+            reason: None,
+            advice: None,
             evidence,
-        };
-    }
-    let period_params = PeriodParams {
-        abs_floor: settings
-            .period
-            .abs_floor
-            .max(settings.motion_rel_tol * range),
-        ..settings.period
-    };
-    match detect_period(section, &period_params) {
-        Ok(p) => {
-            record_periodicity(&mut evidence, &p);
-            if let Some(k) = p.period {
-                return Classification {
-                    verdict: Verdict::Periodic,
-                    period: Some(k),
-                    mle_per_s: None,
-                    evidence,
-                };
-            }
-        }
-        Err(e) => evidence.notes.push(format!("period detection: {e}")),
-    }
-    let series: Vec<f64> = section
-        .iter()
-        .map(|p| p.as_ref()[settings.observable])
-        .collect();
-    let verdict = match zero_one_test(&series, &settings.zero_one) {
-        Ok(test) => {
-            evidence.zero_one_k = Some(test.k);
-            if test.k > settings.zero_one_threshold {
-                Verdict::Chaotic
-            } else {
-                Verdict::QuasiPeriodic
-            }
-        }
-        Err(e) => {
-            evidence
-                .notes
-                .push(format!("0-1 test: {e}; irregular motion taken as chaotic"));
-            Verdict::Chaotic
-        }
-    };
-    if verdict == Verdict::QuasiPeriodic {
-        if let Some(rate) = settings.observable_rate {
-            let y: Vec<f64> = section.iter().map(|p| p.as_ref()[rate]).collect();
-            if let Ok(RotationNumber { rho, .. }) = rotation_number(&series, &y) {
-                evidence.rotation_number = Some(rho);
-            }
         }
     }
-    Classification {
-        verdict,
-        period: None,
-        mle_per_s: None,
-        evidence,
+
+    fn undetermined(evidence: Evidence, reason: String, advice: &str) -> Self {
+        Classification {
+            reason: Some(reason),
+            advice: Some(advice.to_string()),
+            ..Self::with(Verdict::Undetermined, None, evidence)
+        }
     }
 }
 
@@ -275,6 +304,7 @@ fn record_periodicity(evidence: &mut Evidence, p: &Periodicity) {
     evidence.distinct_section_points = Some(p.distinct_points);
     evidence.attractor_size = Some(p.size);
     evidence.section_tolerance = Some(p.tolerance);
+    evidence.section_period = p.period;
 }
 
 /// Largest range of any coordinate over a set of points.
@@ -299,17 +329,17 @@ pub fn coordinate_range<P: AsRef<[f64]>>(points: &[P]) -> f64 {
 /// Least power of a counted spectral line, relative to the total power (-60 dB).
 pub const SIGNIFICANT_LINE_POWER: f64 = 1e-6;
 
-/// What [`classify`] should compute besides the section.
+/// What [`classify`] should compute besides the section and the periodic orbit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Indicators {
-    /// Compute the maximal exponent over the kept window (tangent method).
+    /// Compute the maximal exponent over the kept window (tangent method). Without it no
+    /// motion can be called chaotic or quasi-periodic.
     pub lyapunov: bool,
     /// Count spectral lines of the observable over the kept window.
     pub spectrum: bool,
 }
 
-/// Simulate `system` over `window` from `y0` and classify the motion: the section verdict,
-/// refined by the maximal exponent and the spectrum when asked.
+/// Simulate `system` over `window` from `y0` and classify the motion (see the module docs).
 pub fn classify<S: Linearized<N>, const N: usize>(
     system: &S,
     integrator: &Integrator,
@@ -331,7 +361,7 @@ pub fn classify<S: Linearized<N>, const N: usize>(
     }
 }
 
-/// Classify a simulated trajectory (see [`classify`]).
+/// Classify a trajectory simulated over `window` (see [`classify`]).
 pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
     system: &S,
     integrator: &Integrator,
@@ -342,85 +372,251 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
 ) -> Classification {
     let dim = system.dim();
     let section: Vec<&[f64]> = trajectory.section.iter().map(|y| &y[..dim]).collect();
+    let mut evidence = Evidence {
+        section_points: section.len(),
+        ..Evidence::default()
+    };
     // The range over every integration step of the kept window.
-    let motion_range = Some(
-        trajectory.max_state[..dim]
-            .iter()
-            .zip(&trajectory.min_state[..dim])
-            .map(|(hi, lo)| hi - lo)
-            .fold(0.0, f64::max),
-    );
-    let mut result = classify_section(&section, motion_range, settings);
-    if indicators.spectrum && trajectory.times.len() > 16 {
-        let series: Vec<f64> = trajectory
-            .states
-            .iter()
-            .map(|y| y[settings.observable])
-            .collect();
-        let dt = trajectory.times[1] - trajectory.times[0];
-        match periodogram(&series, dt, &PeriodogramParams::default())
-            .map_err(|e| e.to_string())
-            .and_then(|s| find_lines(&s, &LineParams::default()).map_err(|e| e.to_string()))
-        {
-            Ok(lines) => {
-                // Lines far below the main power are integration noise and window leakage
-                // standing out of a numerically tiny floor: count those within 60 dB.
-                let significant = lines
-                    .lines
-                    .iter()
-                    .filter(|l| l.power >= SIGNIFICANT_LINE_POWER * lines.total_power)
-                    .count();
-                result.evidence.spectral_lines = Some(significant);
-                result.evidence.broadband_fraction = Some(lines.broadband_fraction);
-            }
-            Err(e) => result.evidence.notes.push(format!("spectrum: {e}")),
-        }
+    let range = trajectory.max_state[..dim]
+        .iter()
+        .zip(&trajectory.min_state[..dim])
+        .map(|(hi, lo)| hi - lo)
+        .fold(0.0, f64::max)
+        .max(coordinate_range(&section));
+    evidence.motion_range = Some(range);
+    if range <= settings.equilibrium_tol {
+        return Classification::with(Verdict::Equilibrium, None, evidence);
     }
-    if indicators.lyapunov && result.verdict != Verdict::Equilibrium {
-        let lyapunov_settings = LyapunovSettings {
-            integrator: *integrator,
-            transient_periods: 0,
-            periods: window.kept_periods,
-            max_step: window.max_step,
-            ..LyapunovSettings::default()
-        };
-        // The trajectory ends at a multiple of the forcing period, so restarting the clock
-        // at zero keeps the forcing phase.
-        match max_exponent(system, trajectory.final_state, &lyapunov_settings) {
-            Ok(exp) => {
-                let c = &exp.convergence;
-                let floor = settings.lambda_floor_per_period / trajectory.period;
-                let positive = c.block_mean > floor && c.block_mean > 3.0 * c.standard_error;
-                result.mle_per_s = Some(exp.maximal());
-                result.evidence.exponent = Some(ExponentEvidence {
-                    running_estimate: exp.maximal(),
-                    block_mean: c.block_mean,
-                    standard_error: c.standard_error,
-                    converged: c.converged,
-                    positive,
-                });
-                if result.verdict.is_irregular() {
-                    let by_exponent = if positive {
-                        Verdict::Chaotic
-                    } else {
-                        Verdict::QuasiPeriodic
-                    };
-                    if by_exponent != result.verdict {
-                        result.evidence.notes.push(format!(
-                            "the 0-1 test says {} but the maximal exponent says {}: the exponent decides",
-                            result.verdict.name(),
-                            by_exponent.name()
-                        ));
-                        result.verdict = by_exponent;
-                    }
-                } else if positive {
-                    result.evidence.notes.push(
-                        "the section repeats but the exponent is positive: the periodic orbit may be unstable or the transient too short".into(),
-                    );
-                }
-            }
+    if indicators.spectrum && trajectory.times.len() > 16 {
+        record_spectrum(trajectory, settings, &mut evidence);
+    }
+
+    // The section's candidate period.
+    let k_max = settings.max_period.min(section.len() / 2).max(1);
+    let period_params = PeriodParams {
+        k_max,
+        abs_floor: settings
+            .period
+            .abs_floor
+            .max(settings.motion_rel_tol * range),
+        ..settings.period
+    };
+    match detect_period(&section, &period_params) {
+        Ok(p) => record_periodicity(&mut evidence, &p),
+        Err(e) => evidence.notes.push(format!("period detection: {e}")),
+    }
+    let lyapunov_settings = LyapunovSettings {
+        integrator: *integrator,
+        transient_periods: 0,
+        periods: window.kept_periods,
+        max_step: window.max_step,
+        ..LyapunovSettings::default()
+    };
+    // From the first section point, at the end of the transient: the run `lyapunov` makes
+    // after integrating the same transient.
+    let t_start = window.transient_periods as f64 * trajectory.period;
+    let start = trajectory
+        .section
+        .first()
+        .copied()
+        .unwrap_or(trajectory.final_state);
+    let exponent = if indicators.lyapunov {
+        match max_exponent_from(system, t_start, start, &lyapunov_settings) {
+            Ok(exp) => Some(ExponentEvidence::from_convergence(
+                exp.maximal(),
+                &exp.convergence,
+                settings.lambda_floor_per_period / trajectory.period,
+            )),
             Err(e) => return Classification::diverged(&e),
         }
+    } else {
+        None
+    };
+    evidence.exponent = exponent;
+    let last = trajectory
+        .section
+        .last()
+        .copied()
+        .unwrap_or(trajectory.final_state);
+    let shooting = ShootingSettings {
+        integrator: *integrator,
+        max_step: window.max_step,
+        ..settings.shooting
+    };
+    let confirm = |k: u64, evidence: &mut Evidence| -> Option<PeriodicOrbit> {
+        let orbit = find_periodic_orbit(system, last, k, &shooting);
+        let mut y = [0.0; N];
+        y[..dim].copy_from_slice(&orbit.state);
+        let distance = y
+            .iter()
+            .zip(&last)
+            .take(dim)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        evidence.orbit = Some(OrbitEvidence {
+            candidate_period: k,
+            converged: orbit.converged,
+            period: orbit.period,
+            residual: orbit.residual,
+            iterations: orbit.iterations,
+            max_abs_multiplier: orbit.max_abs_multiplier(),
+            stable: orbit.stable,
+            distance,
+            complex_pair_angle_turns: orbit.complex_pair_angle_turns,
+        });
+        (orbit.converged && orbit.stable && distance <= settings.orbit_distance_rel * range)
+            .then_some(orbit)
+    };
+    if let Some(k) = evidence.section_period {
+        if let Some(orbit) = confirm(k as u64, &mut evidence) {
+            return Classification::with(Verdict::Periodic, Some(orbit.period as usize), evidence);
+        }
     }
-    result
+
+    // The 0-1 test corroborates.
+    let series: Vec<f64> = section.iter().map(|p| p[settings.observable]).collect();
+    let zero_one_says_chaos = match zero_one_test(&series, &settings.zero_one) {
+        Ok(test) => {
+            evidence.zero_one_k = Some(test.k);
+            Some(test.k > settings.zero_one_threshold)
+        }
+        Err(e) => {
+            evidence.notes.push(format!("0-1 test: {e}"));
+            None
+        }
+    };
+
+    let Some(exponent) = exponent else {
+        let reason = match &evidence.orbit {
+            Some(o) => orbit_reason(o),
+            None => "the section does not repeat within period ".to_string() + &k_max.to_string(),
+        };
+        return Classification::undetermined(
+            evidence,
+            format!("{reason}, and the maximal exponent was not computed"),
+            "compute the maximal exponent (drop --no-lyapunov)",
+        );
+    };
+
+    if exponent.negative
+        && evidence
+            .orbit
+            .as_ref()
+            .is_none_or(|o| o.candidate_period != 1)
+    {
+        // A stable orbit the section has not settled on yet: try the simplest.
+        let previous = evidence.orbit.clone();
+        if let Some(orbit) = confirm(1, &mut evidence) {
+            evidence.notes.push(
+                "the section had not settled; Newton from its last point converged to a stable period-1 orbit"
+                    .into(),
+            );
+            return Classification::with(Verdict::Periodic, Some(orbit.period as usize), evidence);
+        }
+        if previous.is_some() {
+            evidence.orbit = previous;
+        }
+    }
+
+    if exponent.positive {
+        if zero_one_says_chaos == Some(false) {
+            evidence.notes.push(format!(
+                "the 0-1 test (K = {:.3}) does not corroborate the positive exponent",
+                evidence.zero_one_k.unwrap_or(f64::NAN)
+            ));
+        }
+        return Classification::with(Verdict::Chaotic, None, evidence);
+    }
+    if exponent.zero {
+        if zero_one_says_chaos == Some(true) {
+            evidence.notes.push(format!(
+                "the 0-1 test (K = {:.3}) says chaos but the exponent is consistent with zero",
+                evidence.zero_one_k.unwrap_or(f64::NAN)
+            ));
+        }
+        if let Some(rate) = settings.observable_rate {
+            let y: Vec<f64> = section.iter().map(|p| p[rate]).collect();
+            match rotation_number(&series, &y) {
+                Ok(RotationNumber { rho, .. }) => {
+                    evidence.rotation_number = Some(rho);
+                    evidence.secondary_frequency_hz = Some(rho / trajectory.period);
+                }
+                Err(e) => evidence.notes.push(format!("rotation number: {e}")),
+            }
+        }
+        return Classification::with(Verdict::QuasiPeriodic, None, evidence);
+    }
+    let orbit_part = match &evidence.orbit {
+        Some(o) => format!("; {}", orbit_reason(o)),
+        None => String::new(),
+    };
+    if exponent.negative {
+        let reason = format!(
+            "exponent {:.4} 1/s, {:.0} SE below zero, but no stable periodic orbit confirmed up to period {k_max}{orbit_part}: a slow transient, or a forcing that is not periodic with the stated period",
+            exponent.block_mean,
+            -exponent.standard_errors(),
+        );
+        return Classification::undetermined(
+            evidence,
+            reason,
+            "lengthen the transient (--transient)",
+        );
+    }
+    let reason = format!(
+        "exponent {:.4} +- {:.4} 1/s: neither significantly positive (3 SE and the floor {:.4} 1/s) nor consistent with zero{orbit_part}",
+        exponent.block_mean, exponent.standard_error, exponent.floor,
+    );
+    Classification::undetermined(
+        evidence,
+        reason,
+        "lengthen the kept window (--periods) to shrink the standard error",
+    )
+}
+
+fn orbit_reason(o: &OrbitEvidence) -> String {
+    if !o.converged {
+        format!(
+            "Newton on period {} did not converge (residual {:.1e})",
+            o.candidate_period, o.residual
+        )
+    } else if !o.stable {
+        format!(
+            "the period-{} orbit Newton found is unstable (largest multiplier modulus {:.4})",
+            o.period, o.max_abs_multiplier
+        )
+    } else {
+        format!(
+            "the stable period-{} orbit Newton found lies {:.2e} from the section, not on it",
+            o.period, o.distance
+        )
+    }
+}
+
+fn record_spectrum<const N: usize>(
+    trajectory: &Trajectory<[f64; N]>,
+    settings: &ClassifySettings,
+    evidence: &mut Evidence,
+) {
+    let series: Vec<f64> = trajectory
+        .states
+        .iter()
+        .map(|y| y[settings.observable])
+        .collect();
+    let dt = trajectory.times[1] - trajectory.times[0];
+    match periodogram(&series, dt, &PeriodogramParams::default())
+        .map_err(|e| e.to_string())
+        .and_then(|s| find_lines(&s, &LineParams::default()).map_err(|e| e.to_string()))
+    {
+        Ok(lines) => {
+            // Lines far below the main power are integration noise and window leakage
+            // standing out of a numerically tiny floor: count those within 60 dB.
+            let significant = lines
+                .lines
+                .iter()
+                .filter(|l| l.power >= SIGNIFICANT_LINE_POWER * lines.total_power)
+                .count();
+            evidence.spectral_lines = Some(significant);
+            evidence.broadband_fraction = Some(lines.broadband_fraction);
+        }
+        Err(e) => evidence.notes.push(format!("spectrum: {e}")),
+    }
 }

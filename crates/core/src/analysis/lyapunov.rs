@@ -285,10 +285,35 @@ pub fn exponents<S: Linearized<N>, const N: usize, const M: usize>(
     k: usize,
     settings: &LyapunovSettings,
 ) -> Result<LyapunovExponents, IntegrationError> {
+    let (t1, y1) = transient(system, settings, y0)?;
+    exponents_from::<S, N, M>(system, t1, y1, k, settings)
+}
+
+/// The largest exponent measured from `(t1, y1)` with no transient: `t1` must be a
+/// multiple of the forcing period. [`max_exponent`] is this after its transient.
+pub fn max_exponent_from<S: Linearized<N>, const N: usize>(
+    system: &S,
+    t1: f64,
+    y1: [f64; N],
+    settings: &LyapunovSettings,
+) -> Result<LyapunovExponents, IntegrationError> {
+    let spectrum = exponents_from::<S, N, 2>(system, t1, y1, 1, settings)?;
+    Ok(LyapunovExponents {
+        method: "tangent",
+        ..spectrum
+    })
+}
+
+fn exponents_from<S: Linearized<N>, const N: usize, const M: usize>(
+    system: &S,
+    t1: f64,
+    y1: [f64; N],
+    k: usize,
+    settings: &LyapunovSettings,
+) -> Result<LyapunovExponents, IntegrationError> {
     let dim = system.dim();
     let k = k.clamp(1, (M - 1).min(dim));
     let period = time_scale(system);
-    let (t1, y1) = transient(system, settings, y0)?;
     let wrapper = Variational::<S, N, M>::new(system, k);
     let mut x0 = TangentState::<N, M>::zero();
     x0.0[0] = y1;

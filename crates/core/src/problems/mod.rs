@@ -4,8 +4,8 @@
 //! and [`Linearized`](crate::Linearized) with an analytic Jacobian-vector product, and
 //! documents what is known about it: closed-form solutions ([`HarmonicOscillator`],
 //! [`LinearSystem`], [`ForcedLinearOscillator`], [`Torus`], [`Blowup`]), published Lyapunov
-//! exponents ([`Lorenz`], [`Rossler`]) and known bifurcation and hysteresis behaviour
-//! ([`Duffing`]). The integrators and analyses are tested against these answers.
+//! exponents ([`Lorenz`], [`Rossler`]), known bifurcation and hysteresis behaviour
+//! ([`Duffing`]) and a torus with a zero exponent ([`ForcedVanDerPol`]). The integrators and analyses are tested against these answers.
 
 mod blowup;
 mod duffing;
@@ -15,6 +15,7 @@ mod linear;
 mod lorenz;
 mod rossler;
 mod torus;
+mod van_der_pol;
 
 pub use blowup::Blowup;
 pub use duffing::Duffing;
@@ -24,3 +25,4 @@ pub use linear::LinearSystem;
 pub use lorenz::Lorenz;
 pub use rossler::Rossler;
 pub use torus::{Torus, GOLDEN_RATIO};
+pub use van_der_pol::ForcedVanDerPol;
