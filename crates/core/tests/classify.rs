@@ -266,5 +266,8 @@ fn classify_reports_the_exponent_lyapunov_computes_over_the_same_window() {
     .unwrap();
     assert_eq!(c.mle_per_s.unwrap().to_bits(), alone.maximal().to_bits());
     let e = c.evidence.exponent.unwrap();
-    assert_eq!(e.block_mean.to_bits(), alone.convergence.block_mean.to_bits());
+    assert_eq!(
+        e.block_mean.to_bits(),
+        alone.convergence.block_mean.to_bits()
+    );
 }

@@ -372,7 +372,7 @@ fn verdicts_do_not_depend_on_the_step() {
                     &window,
                     &settings,
                     Indicators {
-                        lyapunov: false,
+                        lyapunov: true,
                         spectrum: false,
                     },
                 );
@@ -380,6 +380,15 @@ fn verdicts_do_not_depend_on_the_step() {
             })
             .collect();
         assert_eq!(verdicts[0], verdicts[1], "phase_fr = {phase_fr}");
+        // The verdicts are grounded (no fallback): the tori have an exponent consistent
+        // with zero.
+        if phase_fr > 28.0 {
+            assert_eq!(
+                verdicts[0],
+                (Verdict::QuasiPeriodic, None),
+                "phase_fr = {phase_fr}"
+            );
+        }
         if phase_fr < 28.0 {
             // Between the paper's irregular bands 0-25 and 28-86 deg: period 1.
             assert_eq!(verdicts[0], (Verdict::Periodic, Some(1)));
