@@ -225,9 +225,11 @@ fn a_slowly_settling_period_1_orbit_is_periodic() {
         size > 1e-8 && size < 1e-5,
         "the section still drifts: size {size}"
     );
-    // Without the motion-relative floor the drift is not within the tolerance.
+    // Without the motion-relative floor the drift is not within the tolerance and the
+    // section alone suggests no period; without the exponent the motion is undetermined.
     let strict = ClassifySettings {
         motion_rel_tol: 0.0,
+        exponent_when_undecided: false,
         ..settings()
     };
     let c = classify(
@@ -238,7 +240,26 @@ fn a_slowly_settling_period_1_orbit_is_periodic() {
         &strict,
         no_indicators,
     );
-    assert_ne!(c.verdict, Verdict::Periodic, "{c:?}");
+    assert_eq!(c.verdict, Verdict::Undetermined, "{c:?}");
+    assert_eq!(c.evidence.section_period, None);
+    // With it, the exponent is significantly negative (-zeta omega_n = -0.01 1/s) and
+    // Newton from the last section point confirms the stable period-1 orbit.
+    let c = classify(
+        &oscillator,
+        &rk4(200),
+        [0.0, 0.0],
+        &window(180, 200),
+        &ClassifySettings {
+            exponent_when_undecided: true,
+            ..strict
+        },
+        no_indicators,
+    );
+    assert_eq!((c.verdict, c.period), (Verdict::Periodic, Some(1)), "{c:?}");
+    let e = c.evidence.exponent.unwrap();
+    assert!(e.negative && (e.block_mean + 0.01).abs() < 1e-4);
+    let orbit = c.evidence.orbit.unwrap();
+    assert!(orbit.stable && orbit.residual <= 1e-9);
 }
 
 #[test]

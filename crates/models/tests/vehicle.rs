@@ -342,9 +342,11 @@ fn verdicts_do_not_depend_on_the_step() {
     use ridechaos_core::analysis::classify::{classify, ClassifySettings, Indicators, Verdict};
     use ridechaos_core::integrate::Integrator;
     use ridechaos_core::simulation::Window;
+    // The window of `ridechaos classify` on the vehicle: 1000 kept periods give the
+    // exponent the precision a torus verdict needs (its 3-SE interval within the floor).
     let window = Window {
         transient_periods: 300,
-        kept_periods: 300,
+        kept_periods: 1000,
         samples_per_period: 0,
         max_step: f64::INFINITY,
     };

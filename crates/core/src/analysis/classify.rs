@@ -18,12 +18,13 @@
 //!    is significantly negative but the section does not repeat, a period-1 orbit is tried
 //!    as well (a slowly settling focus).
 //! 4. **chaotic** only when the maximal exponent is significantly positive: its block
-//!    estimate (over the second half of the kept window, free of the `1/t` tail of the
+//!    estimate (over the last 90 % of the kept window, free of the `1/t` tail of the
 //!    running estimate) exceeds three standard errors and the floor
 //!    `lambda_floor_per_period / T`. The 0-1 test corroborates and never decides: a
 //!    disagreement is recorded in the notes.
-//! 5. **quasi-periodic** only when the exponent is consistent with zero,
-//!    `|block estimate| <= max(3 SE, floor)`, and no periodic orbit is confirmed; the
+//! 5. **quasi-periodic** only when the exponent is consistent with zero, the interval
+//!    `block estimate +- 3 SE` lying within `+- floor` (so that significant chaos is
+//!    excluded too), and no periodic orbit is confirmed; the
 //!    rotation number of the observable's section and the secondary frequency it implies
 //!    are reported.
 //! 6. Otherwise (no exponent computed, an exponent significantly negative without a
@@ -110,8 +111,16 @@ pub struct ClassifySettings {
     /// window: a section that moves less than this fraction of the motion repeats.
     pub motion_rel_tol: f64,
     /// Least exponent, per forcing period, that counts as positive (`lambda T`); also the
-    /// half-width of the band around zero within which an exponent counts as zero.
+    /// half-width of the band around zero that an exponent's 3-SE interval must lie in to
+    /// count as zero.
     pub lambda_floor_per_period: f64,
+    /// Compute the maximal exponent when no periodic orbit is confirmed, even if
+    /// [`Indicators::lyapunov`] does not ask for it at every motion: without it no motion
+    /// can be called chaotic or quasi-periodic.
+    pub exponent_when_undecided: bool,
+    /// Least number of periods over which the exponent is measured (from the end of the
+    /// transient); a shorter kept window is extended for the exponent alone.
+    pub min_exponent_periods: u64,
     /// Index of the state component whose section series feeds the 0-1 test and the
     /// spectrum.
     pub observable: usize,
@@ -131,6 +140,8 @@ impl Default for ClassifySettings {
             equilibrium_tol: 1e-9,
             motion_rel_tol: 1e-5,
             lambda_floor_per_period: 0.01,
+            exponent_when_undecided: true,
+            min_exponent_periods: 0,
             observable: 0,
             observable_rate: None,
         }
@@ -142,7 +153,7 @@ impl Default for ClassifySettings {
 pub struct ExponentEvidence {
     /// Final running estimate (1/s).
     pub running_estimate: f64,
-    /// Block estimate over the second half (1/s).
+    /// Block estimate over the last 90 % of the window (1/s).
     pub block_mean: f64,
     /// Its standard error (1/s).
     pub standard_error: f64,
@@ -152,7 +163,8 @@ pub struct ExponentEvidence {
     pub converged: bool,
     /// Whether the exponent is significantly positive (see the module docs).
     pub positive: bool,
-    /// Whether it is consistent with zero.
+    /// Whether it is consistent with zero: the interval `mean +- 3 SE` lies within
+    /// `+- floor` (zero is consistent and significant chaos is excluded).
     pub zero: bool,
     /// Whether it is significantly negative.
     pub negative: bool,
@@ -170,7 +182,7 @@ impl ExponentEvidence {
             floor,
             converged: c.converged,
             positive: mean > 3.0 * se && mean > floor,
-            zero: mean.abs() <= band,
+            zero: mean.abs() + 3.0 * se <= floor,
             negative: mean < -band,
         }
     }
@@ -332,8 +344,9 @@ pub const SIGNIFICANT_LINE_POWER: f64 = 1e-6;
 /// What [`classify`] should compute besides the section and the periodic orbit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Indicators {
-    /// Compute the maximal exponent over the kept window (tangent method). Without it no
-    /// motion can be called chaotic or quasi-periodic.
+    /// Compute the maximal exponent over the kept window (tangent method) for every motion,
+    /// a confirmed periodic orbit included (see also
+    /// [`ClassifySettings::exponent_when_undecided`]).
     pub lyapunov: bool,
     /// Count spectral lines of the observable over the kept window.
     pub spectrum: bool,
@@ -405,34 +418,6 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         Ok(p) => record_periodicity(&mut evidence, &p),
         Err(e) => evidence.notes.push(format!("period detection: {e}")),
     }
-    let lyapunov_settings = LyapunovSettings {
-        integrator: *integrator,
-        transient_periods: 0,
-        periods: window.kept_periods,
-        max_step: window.max_step,
-        ..LyapunovSettings::default()
-    };
-    // From the first section point, at the end of the transient: the run `lyapunov` makes
-    // after integrating the same transient.
-    let t_start = window.transient_periods as f64 * trajectory.period;
-    let start = trajectory
-        .section
-        .first()
-        .copied()
-        .unwrap_or(trajectory.final_state);
-    let exponent = if indicators.lyapunov {
-        match max_exponent_from(system, t_start, start, &lyapunov_settings) {
-            Ok(exp) => Some(ExponentEvidence::from_convergence(
-                exp.maximal(),
-                &exp.convergence,
-                settings.lambda_floor_per_period / trajectory.period,
-            )),
-            Err(e) => return Classification::diverged(&e),
-        }
-    } else {
-        None
-    };
-    evidence.exponent = exponent;
     let last = trajectory
         .section
         .last()
@@ -466,8 +451,18 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         (orbit.converged && orbit.stable && distance <= settings.orbit_distance_rel * range)
             .then_some(orbit)
     };
+    let exponent_of = |evidence: &mut Evidence| -> Result<ExponentEvidence, IntegrationError> {
+        let e = exponent_evidence(system, integrator, trajectory, window, settings)?;
+        evidence.exponent = Some(e);
+        Ok(e)
+    };
     if let Some(k) = evidence.section_period {
         if let Some(orbit) = confirm(k as u64, &mut evidence) {
+            if indicators.lyapunov {
+                if let Err(e) = exponent_of(&mut evidence) {
+                    return Classification::diverged(&e);
+                }
+            }
             return Classification::with(Verdict::Periodic, Some(orbit.period as usize), evidence);
         }
     }
@@ -485,6 +480,14 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         }
     };
 
+    let exponent = if indicators.lyapunov || settings.exponent_when_undecided {
+        match exponent_of(&mut evidence) {
+            Ok(e) => Some(e),
+            Err(e) => return Classification::diverged(&e),
+        }
+    } else {
+        None
+    };
     let Some(exponent) = exponent else {
         let reason = match &evidence.orbit {
             Some(o) => orbit_reason(o),
@@ -562,7 +565,7 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         );
     }
     let reason = format!(
-        "exponent {:.4} +- {:.4} 1/s: neither significantly positive (3 SE and the floor {:.4} 1/s) nor consistent with zero{orbit_part}",
+        "exponent {:.4} +- {:.4} 1/s: neither significantly positive (over 3 SE and the floor {:.4} 1/s) nor within the floor of zero by 3 SE{orbit_part}",
         exponent.block_mean, exponent.standard_error, exponent.floor,
     );
     Classification::undetermined(
@@ -570,6 +573,36 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         reason,
         "lengthen the kept window (--periods) to shrink the standard error",
     )
+}
+
+/// The maximal exponent over the kept window (at least `min_exponent_periods`), measured
+/// from the first section point as `lyapunov` measures it after the same transient.
+fn exponent_evidence<S: Linearized<N>, const N: usize>(
+    system: &S,
+    integrator: &Integrator,
+    trajectory: &Trajectory<[f64; N]>,
+    window: &Window,
+    settings: &ClassifySettings,
+) -> Result<ExponentEvidence, IntegrationError> {
+    let lyapunov_settings = LyapunovSettings {
+        integrator: *integrator,
+        transient_periods: 0,
+        periods: window.kept_periods.max(settings.min_exponent_periods),
+        max_step: window.max_step,
+        ..LyapunovSettings::default()
+    };
+    let t_start = window.transient_periods as f64 * trajectory.period;
+    let start = trajectory
+        .section
+        .first()
+        .copied()
+        .unwrap_or(trajectory.final_state);
+    let exp = max_exponent_from(system, t_start, start, &lyapunov_settings)?;
+    Ok(ExponentEvidence::from_convergence(
+        exp.maximal(),
+        &exp.convergence,
+        settings.lambda_floor_per_period / trajectory.period,
+    ))
 }
 
 fn orbit_reason(o: &OrbitEvidence) -> String {

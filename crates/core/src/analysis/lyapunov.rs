@@ -18,7 +18,7 @@
 //! biased by the initial alignment of the tangent vector and by the bounded fluctuations of
 //! the growth: on a torus it decays to zero like `1/t` and can stay positive for a long
 //! time. [`Convergence`] therefore also reports block estimates (the growth rate over
-//! disjoint blocks of the second half of the run) and their standard error, which do not
+//! disjoint blocks of the last 90 % of the run) and their standard error, which do not
 //! carry that `1/t` tail.
 
 use rand::{Rng, SeedableRng};
@@ -64,7 +64,7 @@ impl Default for LyapunovSettings {
 /// How well the running estimate has settled.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Convergence {
-    /// Growth rate (1/s) of each block of the second half of the run.
+    /// Growth rate (1/s) of each of ten blocks of the last 90 % of the run.
     pub block_estimates: Vec<f64>,
     /// Mean of the block estimates (1/s).
     pub block_mean: f64,
@@ -216,17 +216,19 @@ fn finish(method: &'static str, growth: Growth, period: f64) -> LyapunovExponent
     }
 }
 
-/// Block statistics of the second half of a cumulative log-growth series.
+/// Block statistics of a cumulative log-growth series: blocks over its last 90 % (the
+/// first tenth lets the tangent vector align), drift over its second half.
 pub fn convergence(times: &[f64], cumulative: &[f64], period: f64) -> Convergence {
     const BLOCKS: usize = 10;
     let n = times.len();
     let half = n / 2;
+    let first = (n / 10).max(1);
     let mut block_estimates = Vec::new();
     if n >= 2 * BLOCKS {
-        let len = (n - half) / BLOCKS;
+        let len = (n - first) / BLOCKS;
         for b in 0..BLOCKS {
-            let i0 = half + b * len - 1;
-            let i1 = half + (b + 1) * len - 1;
+            let i0 = first + b * len - 1;
+            let i1 = first + (b + 1) * len - 1;
             block_estimates.push((cumulative[i1] - cumulative[i0]) / (times[i1] - times[i0]));
         }
     }

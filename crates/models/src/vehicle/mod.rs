@@ -15,4 +15,4 @@ pub use model::{CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState
 pub use params::{ParamError, ParamInfo, Params};
 pub use road::{Road, SineRoad, WheelInputs};
 pub use seats::{Seat, Seats};
-pub use sweep::VehicleTask;
+pub use sweep::{VehicleTask, SWEEP_EXPONENT_PERIODS};

@@ -10,6 +10,14 @@ use ridechaos_core::sweep::{Cell as MapCell, Point, PointOutcome, PointSettings,
 use super::coords::Coord;
 use super::{ParamError, Params, Seats, Vehicle, VehicleState, STATE_LEN};
 
+/// Least number of periods over which a sweep point's maximal exponent is measured (from
+/// the end of the transient), whatever the kept window: the exponent is computed only at
+/// points whose periodic orbit Newton does not confirm, and it needs about this many
+/// periods for its block estimate to be precise enough (standard error below a third of
+/// the 0.01-per-period floor on the paper's tori) to tell a torus from chaos. On the 7-DOF
+/// `phase_fr` sweep (121 points) it raises the cost from about 10 s to about 30 s.
+pub const SWEEP_EXPONENT_PERIODS: u64 = 1000;
+
 /// The vehicle computed at one point: the base parameters with the swept ones set.
 pub struct VehicleTask {
     base: Params,
@@ -32,6 +40,7 @@ impl VehicleTask {
     ) -> VehicleTask {
         let first = coords[0].index;
         let classify = ClassifySettings {
+            min_exponent_periods: SWEEP_EXPONENT_PERIODS,
             observable: first,
             observable_rate: (first < dof).then_some(first + dof),
             ..ClassifySettings::default()
@@ -68,10 +77,7 @@ impl VehicleTask {
             lyapunov: self.settings.lyapunov,
             spectrum: false,
         };
-        // Periods up to 16, or as many as the kept section can show twice.
-        let mut settings = self.classify;
-        let points = trajectory.section.len();
-        settings.period.k_max = settings.period.k_max.min(points / 2).max(1);
+        let settings = self.classify;
         let c: Classification = classify_trajectory(
             &vehicle,
             integrator,

@@ -220,6 +220,8 @@ pub(super) fn point_classification(
         verdict: o.verdict,
         period: o.period,
         mle_per_s: o.mle_per_s,
+        reason: None,
+        advice: None,
         evidence: Evidence {
             zero_one_k: o.zero_one_k,
             distinct_section_points: o.distinct_points,
