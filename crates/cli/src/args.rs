@@ -40,6 +40,10 @@ pub enum Command {
     Classify(commands::classify::ClassifyArgs),
     /// Body heave, pitch and roll time series side by side.
     Modes(commands::modes::ModesArgs),
+    /// A periodic orbit by Newton shooting, with its Floquet multipliers.
+    Orbit(commands::orbit::OrbitArgs),
+    /// Continuation of periodic orbits in a parameter, with their bifurcations.
+    Continuation(commands::continuation::ContinuationArgs),
     /// Bifurcation diagram over any parameter.
     Bifurcation(commands::bifurcation::BifurcationArgs),
     /// Frequency response with jumps and hysteresis.

@@ -150,6 +150,29 @@ pub fn frequency_response(
     )
 }
 
+/// Branches of periodic orbits against a parameter: stable pieces solid, unstable pieces
+/// dashed (`dashed[i]` for curve `i`), over an optional brute-force diagram drawn as grey
+/// points, with bifurcations circled.
+pub fn branches(
+    spec: &FigureSpec,
+    curves: &[Curve<'_>],
+    dashed: &[bool],
+    background: Option<(&[f64], &[f64])>,
+    markers: &[(f64, f64)],
+) -> Result<FigureInfo, PlotError> {
+    render(
+        spec,
+        &[Panel::branches(
+            panel_axes(spec),
+            curves,
+            dashed,
+            background,
+            markers,
+        )],
+        SINGLE,
+    )
+}
+
 /// Running Lyapunov estimates (1/s) against time, with a zero line; several curves
 /// (e.g. two methods) get a legend.
 pub fn lyapunov(spec: &FigureSpec, curves: &[Curve<'_>]) -> Result<FigureInfo, PlotError> {

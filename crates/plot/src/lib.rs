@@ -54,8 +54,8 @@ pub use data::{
 pub use density::DensityGrid;
 pub use error::PlotError;
 pub use figures::{
-    autocorrelation, bifurcation, four_panel, frequency_response, heatmap, lyapunov, modes,
-    multi_panel, phase_portrait, poincare_map, power_spectrum, time_series,
+    autocorrelation, bifurcation, branches, four_panel, frequency_response, heatmap, lyapunov,
+    modes, multi_panel, phase_portrait, poincare_map, power_spectrum, time_series,
 };
 pub use panel::Panel;
 pub use spec::{Axes, FigureInfo, FigureSpec, Format};

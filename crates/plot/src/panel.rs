@@ -58,6 +58,10 @@ pub(crate) struct Lines<'a> {
     /// Fraction of the horizontal range, from its start, left out of the automatic
     /// vertical range.
     pub y_skip_start: f64,
+    /// Per curve: drawn dashed instead of solid.
+    pub dashed: Vec<bool>,
+    /// Points drawn in light grey under the curves (for example a brute-force diagram).
+    pub background: Option<(&'a [f64], &'a [f64])>,
 }
 
 impl<'a> Panel<'a> {
@@ -146,6 +150,32 @@ impl<'a> Panel<'a> {
             }
         }
         Self::lines(axes, lines)
+    }
+
+    /// Branches of periodic orbits against a parameter: solid curves where `dashed` is
+    /// false (stable), dashed where true (unstable), over optional grey background points,
+    /// with circles at `markers` (bifurcations).
+    pub fn branches(
+        axes: Axes,
+        curves: &[Curve<'a>],
+        dashed: &[bool],
+        background: Option<(&'a [f64], &'a [f64])>,
+        markers: &[(f64, f64)],
+    ) -> Self {
+        Self::lines(
+            axes,
+            Lines {
+                curves: curves.to_vec(),
+                colours: dashed
+                    .iter()
+                    .map(|&d| if d { PALETTE[1] } else { PALETTE[0] })
+                    .collect(),
+                dashed: dashed.to_vec(),
+                background,
+                markers: markers.iter().map(|&(x, y)| (x, y, PALETTE[3])).collect(),
+                ..Lines::default()
+            },
+        )
     }
 
     /// Running Lyapunov estimates against time with a zero line.
@@ -257,6 +287,14 @@ impl<'a> Panel<'a> {
                 if l.zero_line {
                     e = range::union(e, Some((0.0, 0.0)));
                 }
+                if let Some((bx, by)) = l.background {
+                    let ys = bx
+                        .iter()
+                        .zip(by.iter())
+                        .filter(|(a, _)| a.is_finite() && **a >= xr.0 && **a <= xr.1)
+                        .map(|(_, b)| *b);
+                    e = range::union(e, range::finite_extent(ys));
+                }
                 (e, 0.05)
             }
             Content::Scatter { x, y } | Content::Density { x, y, .. } => {
@@ -332,6 +370,15 @@ impl<'a> Panel<'a> {
                 GUIDE.stroke_width(1),
             )))?;
         }
+        if let Some((bx, by)) = l.background {
+            let shade = RGBColor(175, 175, 175);
+            chart.draw_series(
+                bx.iter()
+                    .zip(by.iter())
+                    .filter(|(a, b)| a.is_finite() && b.is_finite() && **a >= xr.0 && **a <= xr.1)
+                    .map(|(a, b)| Circle::new((*a, *b), 1, shade.filled())),
+            )?;
+        }
         let label_style = TextStyle::from((FAMILY, th.legend)).color(&GUIDE);
         for v in l.vlines.iter().filter(|v| v.x >= xr.0 && v.x <= xr.1) {
             chart.draw_series(DashedLineSeries::new(
@@ -363,6 +410,17 @@ impl<'a> Panel<'a> {
                 th.line
             };
             let style = colour.stroke_width(width);
+            if l.dashed.get(i).copied().unwrap_or(false) {
+                for s in segments.iter().filter(|s| s.len() > 1) {
+                    chart.draw_series(DashedLineSeries::new(
+                        s.clone(),
+                        (6.0 * th.line as f64) as i32,
+                        (4.0 * th.line as f64) as i32,
+                        style,
+                    ))?;
+                }
+                continue;
+            }
             let anno = chart.draw_series(
                 segments
                     .into_iter()

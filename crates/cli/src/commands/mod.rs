@@ -3,11 +3,13 @@
 pub mod autocorr;
 pub mod bifurcation;
 pub mod classify;
+pub mod continuation;
 pub mod frequency_response;
 pub mod lyapunov;
 pub mod map;
 pub mod merge;
 pub mod modes;
+pub mod orbit;
 mod params;
 pub mod poincare;
 pub mod reproduce;
@@ -29,6 +31,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Lyapunov(args) => lyapunov::run(&args),
         Command::Classify(args) => classify::run(&args),
         Command::Modes(args) => modes::run(&args),
+        Command::Orbit(args) => orbit::run(&args),
+        Command::Continuation(args) => continuation::run(&args),
         Command::Bifurcation(args) => bifurcation::run(&args),
         Command::FrequencyResponse(args) => frequency_response::run(&args),
         Command::Map(args) => map::run(&args),
