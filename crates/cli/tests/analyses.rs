@@ -129,19 +129,19 @@ fn forced_linear_oscillator_is_periodic_with_its_damping_exponent() {
 }
 
 #[test]
-fn torus_is_quasi_periodic() {
+fn two_frequency_forcing_is_undetermined_with_its_reason() {
+    // The linear oscillator forced at two incommensurate frequencies: its section is a
+    // dense closed curve but its exponent is -zeta omega_n = -0.1 1/s (the second forcing
+    // phase is no state), so it is neither a torus with a zero exponent nor a confirmed
+    // periodic orbit: no verdict, and the reason says why.
     let v = json(&["classify", "--system", "torus"]);
-    assert_eq!(v["verdict"], "quasi-periodic", "{v}");
+    assert_eq!(v["verdict"], "undetermined", "{v}");
     assert!(v["period"].is_null());
-    // The section turns by the golden ratio mod 1 per period.
-    let rho = v["evidence"]["rotation_number"]
-        .as_f64()
-        .expect("a rotation number");
-    let golden = (1.0 + 5f64.sqrt()) / 2.0 - 1.0;
-    assert!(
-        (rho - golden).abs() < 0.01 || (rho - (1.0 - golden)).abs() < 0.01,
-        "rho {rho}"
-    );
+    let reason = v["reason"].as_str().expect("a reason");
+    assert!(reason.contains("SE below zero"), "{reason}");
+    assert!(v["advice"].as_str().unwrap().contains("--transient"));
+    let mle = number(&v, "mle_per_s");
+    assert!((mle + 0.1).abs() < 0.01, "mle {mle}");
 }
 
 #[test]

@@ -8,6 +8,7 @@
 //! building blocks are re-exported: [`core`] (integrators, analyses, the sweep engine),
 //! [`models`] (the vehicle), [`io`] (file formats) and [`plot`] (figures).
 
+pub mod continuation;
 pub mod error;
 pub mod output;
 pub mod reproduce;

@@ -5,18 +5,15 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
+use ridechaos::continuation::{vehicle_branches, Family};
 use ridechaos::output::Output;
 use ridechaos::sweep::{check_param, param_label};
 use ridechaos::system::{with_system, Analysis, Model};
-use ridechaos_core::integrate::{integrate, Integrator, Stepper};
-use ridechaos_core::periodic::{
-    continue_orbits, switch_at_period_doubling, Bifurcation, BifurcationKind, Branch,
-    ContinuationError, ContinuationSettings, ShootingSettings,
-};
+use ridechaos_core::integrate::Integrator;
+use ridechaos_core::periodic::Branch;
 use ridechaos_core::simulation::{simulate_from, time_scale, Window};
 use ridechaos_core::Linearized;
 use ridechaos_io::{Cell, CsvWriter};
-use ridechaos_models::vehicle::{Params, Seats, Vehicle, VehicleState};
 use ridechaos_plot::{branches, Curve, FigureSpec};
 use serde_json::{json, Value};
 
@@ -107,33 +104,6 @@ struct Continue<'a> {
     step: f64,
 }
 
-/// The vehicle at parameter value `p`; values outside the range's validity (never reached
-/// between two valid ends of a convex constraint) fall back to the nearest end.
-struct Family {
-    base: Params,
-    seats: Seats,
-    name: String,
-    lo: f64,
-    hi: f64,
-}
-
-impl Family {
-    fn at(&self, p: f64) -> Result<Vehicle> {
-        let mut params = self.base;
-        params
-            .set(&self.name, p)
-            .map_err(|e| bad_input(format!("--param {}: {e}", self.name)))?;
-        Vehicle::new(&params, self.seats)
-            .map_err(|e| bad_input(format!("--param {} = {p}: {e}", self.name)))
-    }
-
-    fn vehicle(&self, p: f64) -> Vehicle {
-        self.at(p)
-            .or_else(|_| self.at(p.clamp(self.lo, self.hi)))
-            .expect("both ends of the range were validated")
-    }
-}
-
 impl Analysis for Continue<'_> {
     type Output = ();
 
@@ -157,54 +127,25 @@ impl Analysis for Continue<'_> {
             lo: args.from.min(args.to),
             hi: args.from.max(args.to),
         };
-        family.at(args.from)?;
-        family.at(args.to)?;
         let output = match &args.sim.out {
-            Some(dir) => Some(Output::begin(Some(dir), "continuation")?),
+            Some(dir) => {
+                family.check_range()?;
+                Some(Output::begin(Some(dir), "continuation")?)
+            }
             None => None,
         };
         let integrator = model.setup.integrator;
         let window = model.window(0);
-        let start = settled(&family.vehicle(args.from), &integrator, &window)?;
-        let settings = ContinuationSettings {
+        let (all, settings) = vehicle_branches(
+            &family,
+            args.from,
+            args.to,
             step,
-            shooting: ShootingSettings {
-                integrator,
-                max_step: window.max_step,
-                ..ShootingSettings::default()
-            },
-            ..ContinuationSettings::default()
-        };
-        let build = |p: f64| family.vehicle(p);
-        let primary =
-            match continue_orbits(&build, start, args.period, args.from, args.to, &settings) {
-                Ok(b) => b,
-                Err(ContinuationError::StartNotConverged { residual, failure }) => {
-                    return Err(bad_input(format!(
-                        "Newton did not converge on a period-{} orbit at {} = {} \
-                         (residual {residual:.2e}, {failure:?}): try another --period, a \
-                         longer --transient or another --from",
-                        args.period, args.param, args.from
-                    )))
-                }
-                Err(e) => return Err(bad_input(e.to_string())),
-            };
-        let mut all = vec![primary];
-        if !args.no_switch {
-            let doublings: Vec<Bifurcation> = all[0]
-                .bifurcations
-                .iter()
-                .filter(|b| b.kind == BifurcationKind::PeriodDoubling)
-                .cloned()
-                .collect();
-            for b in &doublings {
-                if let Some(branch) =
-                    switch_at_period_doubling(&build, b, args.from, args.to, &settings)
-                {
-                    all.push(branch);
-                }
-            }
-        }
+            args.period,
+            integrator,
+            &window,
+            !args.no_switch,
+        )?;
         let forcing_period = time_scale(&model.system);
         let summary = summary_json(&all, &model.names, forcing_period);
 
@@ -261,20 +202,6 @@ impl Analysis for Continue<'_> {
         }
         Ok(())
     }
-}
-
-/// The state at the end of the transient from rest.
-fn settled(vehicle: &Vehicle, integrator: &Integrator, window: &Window) -> Result<VehicleState> {
-    let period = time_scale(vehicle);
-    let mut stepper = integrator.stepper(0.0, [0.0; 22], period, window.max_step);
-    integrate(
-        vehicle,
-        &mut stepper,
-        window.transient_periods as f64 * period,
-        &mut (),
-    )
-    .map_err(|e| anyhow::anyhow!("the simulation to the start diverged: {e}"))?;
-    Ok(*Stepper::<Vehicle>::y(&stepper))
 }
 
 fn summary_json(all: &[Branch], names: &[String], forcing_period: f64) -> Value {

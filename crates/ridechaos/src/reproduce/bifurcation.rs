@@ -9,10 +9,13 @@ use serde_json::{json, Value};
 
 use super::figures::{Bifurcation, Claim, Study};
 use super::summary::{
-    bands, check_bands, check_motion, irregular_bands, short, verdict_counts, PointVerdict,
+    bands, check_bands, check_motion, irregular_bands, non_period1_bands, short, verdict_counts,
+    PointVerdict,
 };
+use crate::continuation::{vehicle_branches, Family};
 use crate::output::Output;
 use crate::sweep::{build_grid, param_label, parse_coords};
+use ridechaos_core::simulation::Window;
 use ridechaos_core::sweep::{PointOutcome, PointSettings};
 use ridechaos_models::vehicle::VehicleTask;
 
@@ -159,6 +162,9 @@ pub(super) fn bifurcation(
         }
     }
     let all = bands(&values, &verdicts);
+    let irregular = irregular_bands(&values, &verdicts);
+    let (bifurcations, continuation_note) = period_one_bifurcations(b, ctx, params, seats, step);
+    let bounds = band_bounds(&non_period1_bands(&values, &verdicts), &bifurcations, step);
     Ok(Outcome {
         params,
         seats,
@@ -184,8 +190,11 @@ pub(super) fn bifurcation(
             "step": step,
             "count": grid.len(),
             "bands": all,
-            "irregular_bands": irregular_bands(&values, &verdicts),
+            "irregular_bands": irregular,
             "verdict_counts": verdict_counts(&verdicts),
+            "bifurcations": bifurcations,
+            "non_period1_band_bounds": bounds,
+            "continuation_note": continuation_note,
         }),
         checks,
         figures,
@@ -228,4 +237,93 @@ pub(super) fn point_classification(
             ..Evidence::default()
         },
     }
+}
+
+/// The bifurcations of the period-1 orbit over the study's range, by continuation from
+/// the orbit settled at its start (and the doubled branches at period doublings), as
+/// `{kind, param, period, secondary_frequency_hz}`; a note when the continuation failed.
+fn period_one_bifurcations(
+    b: &Bifurcation,
+    ctx: &Context,
+    params: ridechaos_models::vehicle::Params,
+    seats: Seats,
+    step: f64,
+) -> (Vec<Value>, Option<String>) {
+    let family = Family {
+        base: params,
+        seats,
+        name: b.param.to_string(),
+        lo: b.from.min(b.to),
+        hi: b.from.max(b.to),
+    };
+    let window = Window {
+        transient_periods: ctx.transient(),
+        kept_periods: 1,
+        samples_per_period: 0,
+        max_step: f64::INFINITY,
+    };
+    match vehicle_branches(
+        &family,
+        b.from,
+        b.to,
+        step,
+        1,
+        ctx.integrator(),
+        &window,
+        true,
+    ) {
+        Ok((branches, _)) => {
+            let mut list: Vec<Value> = branches
+                .iter()
+                .flat_map(|br| br.bifurcations.iter())
+                .map(|x| {
+                    json!({
+                        "kind": x.kind.name(),
+                        "param": x.param,
+                        "period": x.period,
+                        "secondary_frequency_hz": x.secondary_frequency_hz,
+                    })
+                })
+                .collect();
+            list.sort_by(|a, b| {
+                a["param"]
+                    .as_f64()
+                    .unwrap_or(0.0)
+                    .total_cmp(&b["param"].as_f64().unwrap_or(0.0))
+            });
+            (list, None)
+        }
+        Err(e) => (Vec::new(), Some(format!("continuation failed: {e}"))),
+    }
+}
+
+/// For each band that is not period-1, the bifurcations within one step outside its ends (the first
+/// regular grid point and the band's edge bracket the crossing).
+fn band_bounds(bands: &[super::summary::Band], bifurcations: &[Value], step: f64) -> Vec<Value> {
+    let near = |x: f64, lo: f64, hi: f64| -> Value {
+        bifurcations
+            .iter()
+            .filter(|b| {
+                let p = b["param"].as_f64().unwrap_or(f64::NAN);
+                p >= lo && p <= hi
+            })
+            .min_by(|a, b| {
+                let d = |v: &Value| (v["param"].as_f64().unwrap_or(f64::NAN) - x).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .cloned()
+            .unwrap_or(Value::Null)
+    };
+    bands
+        .iter()
+        .map(|band| {
+            let (from, to) = (band.from, band.to);
+            json!({
+                "from": from,
+                "to": to,
+                "lower": near(from, from - step - 1e-9, from + 1e-9),
+                "upper": near(to, to - 1e-9, to + step + 1e-9),
+            })
+        })
+        .collect()
 }

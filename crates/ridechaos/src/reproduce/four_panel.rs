@@ -1,8 +1,9 @@
 //! Four-panel figures of single cases: time series, phase portrait, section and spectrum.
 
 use anyhow::Result;
+use ridechaos_core::periodic::{find_periodic_orbit, ShootingSettings};
 use ridechaos_io::CsvWriter;
-use ridechaos_models::vehicle::Seats;
+use ridechaos_models::vehicle::{Seats, Vehicle};
 use ridechaos_plot::{FigureSpec, FourPanel, VLine};
 use serde_json::{json, Value};
 
@@ -126,6 +127,7 @@ pub(super) fn four_panel(
             figures.push((name, spec.size));
         }
     }
+    let orbit = period_one_orbit(&c, o, ctx);
     let label = overrides_text(overrides);
     let cases: Vec<Value> = o
         .observables
@@ -136,7 +138,7 @@ pub(super) fn four_panel(
         params: c.params,
         seats: c.seats,
         settings: case_settings(ctx, kept),
-        result: json!({"cases": cases}),
+        result: json!({"cases": cases, "period_one_orbit": orbit}),
         checks: motion_checks(study, &outcomes, &[label]),
         figures,
     })
@@ -153,4 +155,35 @@ pub(super) fn overrides_text(overrides: Overrides) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     }
+}
+
+/// Newton on the period-1 orbit from the last section point of the case: whether it is
+/// stable and, for a complex pair, the torus frequency its angle gives.
+fn period_one_orbit(c: &super::cases::Case, o: &super::cases::CaseOutcome, ctx: &Context) -> Value {
+    let (Some(tr), Ok(vehicle)) = (&o.trajectory, Vehicle::new(&c.params, c.seats)) else {
+        return Value::Null;
+    };
+    let Some(start) = tr.section.last() else {
+        return Value::Null;
+    };
+    let settings = ShootingSettings {
+        integrator: ctx.integrator(),
+        ..ShootingSettings::default()
+    };
+    let orbit = find_periodic_orbit(&vehicle, *start, 1, &settings);
+    let pair = orbit
+        .multipliers
+        .iter()
+        .find(|m| !m.is_real() && m.im > 0.0)
+        .copied();
+    json!({
+        "converged": orbit.converged,
+        "residual": orbit.residual,
+        "stable": orbit.stable,
+        "max_abs_multiplier": orbit.max_abs_multiplier(),
+        "complex_pair_abs": pair.map(|m| m.abs),
+        "complex_pair_angle_turns": orbit.complex_pair_angle_turns,
+        "secondary_frequency_hz": orbit.secondary_frequency_hz,
+        "forcing_hz": 1.0 / orbit.forcing_period,
+    })
 }

@@ -156,6 +156,78 @@ fn observable_text(v: &Value) -> String {
     s
 }
 
+/// The located bifurcations of the period-1 orbit (and its doubled branches).
+fn bifurcation_list(r: &Value) -> String {
+    if let Some(note) = r["continuation_note"].as_str() {
+        return format!("Continuation of the period-1 orbit: {note}.");
+    }
+    let Some(list) = r["bifurcations"].as_array() else {
+        return "Continuation of the period-1 orbit: n/a.".into();
+    };
+    if list.is_empty() {
+        return "Continuation of the period-1 orbit: no bifurcation over the range.".into();
+    }
+    let items: Vec<String> = list
+        .iter()
+        .map(|b| {
+            let f = b["secondary_frequency_hz"]
+                .as_f64()
+                .map_or(String::new(), |f| {
+                    format!(", secondary frequency {f:.3} Hz")
+                });
+            let k = b["period"].as_u64().unwrap_or(1);
+            let branch = if k > 1 {
+                format!(" (period-{k} branch)")
+            } else {
+                String::new()
+            };
+            format!(
+                "{} at {:.2}{branch}{f}",
+                b["kind"].as_str().unwrap_or("?"),
+                b["param"].as_f64().unwrap_or(f64::NAN)
+            )
+        })
+        .collect();
+    format!(
+        "Bifurcations of the period-1 orbit located by continuation: {}.",
+        items.join("; ")
+    )
+}
+
+/// Each band that is not period-1 with the bifurcations found at its ends.
+fn band_bounds_list(r: &Value) -> String {
+    let Some(list) = r["non_period1_band_bounds"].as_array() else {
+        return String::new();
+    };
+    if list.is_empty() {
+        return "Every point is period-1.".into();
+    }
+    let end = |v: &Value| -> String {
+        match v["kind"].as_str() {
+            Some(kind) => format!("{kind} at {:.2}", v["param"].as_f64().unwrap_or(f64::NAN)),
+            None => "no bifurcation of the period-1 orbit (a range end, a jump between \
+                     coexisting attractors or a bifurcation of another orbit)"
+                .into(),
+        }
+    };
+    let items: Vec<String> = list
+        .iter()
+        .map(|b| {
+            format!(
+                "{}-{}: from {} to {}",
+                trim(&b["from"]),
+                trim(&b["to"]),
+                end(&b["lower"]),
+                end(&b["upper"])
+            )
+        })
+        .collect();
+    format!(
+        "Bands that are not period-1 and what bounds them: {}.",
+        items.join("; ")
+    )
+}
+
 fn band_list(v: &Value, max: usize) -> String {
     let Some(list) = v.as_array() else {
         return "n/a".into();
@@ -221,6 +293,8 @@ fn findings(s: &Value) -> Vec<String> {
                 "Bands of equal verdict (period in brackets): {}.",
                 band_list(&r["bands"], 24)
             ));
+            out.push(bifurcation_list(r));
+            out.push(band_bounds_list(r));
         }
         "frequency-response" => {
             out.push(format!(
@@ -299,6 +373,30 @@ fn findings(s: &Value) -> Vec<String> {
                 for c in cases {
                     out.push(format!("{}.", observable_text(c)));
                 }
+            }
+            let o = &r["period_one_orbit"];
+            if o["converged"].as_bool() == Some(true) {
+                let f2 = o["secondary_frequency_hz"].as_f64();
+                let f = o["forcing_hz"].as_f64().unwrap_or(f64::NAN);
+                out.push(match (o["stable"].as_bool(), f2) {
+                    (Some(false), Some(f2)) => format!(
+                        "Period-1 orbit (Newton, residual {}): unstable, its leading complex \
+                         pair of multipliers has modulus {} at {} turn per period, the \
+                         Neimark-Sacker torus's secondary frequency f2 = {:.3} Hz (and \
+                         f - f2 = {:.3} Hz), to compare with the spectrum's second line above.",
+                        num(&o["residual"], 2),
+                        num(&o["complex_pair_abs"], 4),
+                        num(&o["complex_pair_angle_turns"], 4),
+                        f2,
+                        f - f2
+                    ),
+                    (Some(stable), _) => format!(
+                        "Period-1 orbit (Newton): {}, largest multiplier modulus {}.",
+                        if stable { "stable" } else { "unstable" },
+                        num(&o["max_abs_multiplier"], 4)
+                    ),
+                    _ => String::new(),
+                });
             }
         }
         "lyapunov" => {
