@@ -1,10 +1,12 @@
-//! Speed of the 11-DOF model: one right-hand side, one Jacobian-vector product, one RK4 step.
+//! Speed of the 11-DOF model: one right-hand side, one Jacobian-vector product, one RK4 step,
+//! the maximal exponent and Newton on a periodic orbit.
 //!
 //! Run with `cargo bench -p ridechaos-models --bench vehicle`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
-use ridechaos_core::integrate::{Rk4, Stepper};
+use ridechaos_core::integrate::{integrate, Rk4, Stepper};
+use ridechaos_core::periodic::{find_periodic_orbit, ShootingSettings};
 use ridechaos_core::{Linearized, System};
 use ridechaos_models::vehicle::{Params, Seats, Vehicle, STATE_LEN};
 
@@ -53,5 +55,31 @@ fn bench_lyapunov(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, bench_lyapunov);
+/// Newton shooting on the default case's period-1 orbit of the 11-DOF model, from the state
+/// reached after 300 periods from rest (4 iterations; the monodromy matrix from 22 tangent
+/// vectors over one period per iteration).
+fn bench_newton(c: &mut Criterion) {
+    let vehicle = Vehicle::new(&Params::default(), Seats::all()).unwrap();
+    let settings = ShootingSettings::default();
+    let t = vehicle.forcing_period().unwrap();
+    let mut stepper = settings
+        .integrator
+        .stepper(0.0, [0.0; STATE_LEN], t, f64::INFINITY);
+    integrate(&vehicle, &mut stepper, 300.0 * t, &mut ()).unwrap();
+    let start = *Stepper::<Vehicle>::y(&stepper);
+    let orbit = find_periodic_orbit(&vehicle, start, 1, &settings);
+    assert!(orbit.converged);
+    println!(
+        "Newton: {} iterations, residual {:.1e}",
+        orbit.iterations, orbit.residual
+    );
+    let mut group = c.benchmark_group("periodic orbit");
+    group.sample_size(10);
+    group.bench_function("Newton period-1 orbit 11-DOF", |b| {
+        b.iter(|| find_periodic_orbit(&vehicle, black_box(start), 1, &settings))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_lyapunov, bench_newton);
 criterion_main!(benches);

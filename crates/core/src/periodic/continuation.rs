@@ -16,7 +16,8 @@
 //! `ds` starts at half a parameter step and never exceeds one (a scaled length of 1: one
 //! parameter step, or one orbit size in the state); it grows by 1.5 after a corrector that
 //! needed at most two iterations, halves after one that needed five or more, and halves on
-//! a failure or a turn of the tangent by more than about 18 degrees, down to
+//! a failure, a turn of the tangent by more than about 18 degrees or a corrected point farther
+//! than 0.3 ds from the predictor (a jump to another sheet of the branch), down to
 //! [`ContinuationSettings::min_step_fraction`].
 //!
 //! # Bifurcations
@@ -39,6 +40,9 @@ use crate::system::Linearized;
 /// Least cosine between consecutive tangents: a sharper turn is retried with half the step,
 /// so that folds are passed in short steps and bisection stays on the branch.
 const MIN_TANGENT_COSINE: f64 = 0.95;
+
+/// Largest distance between predictor and corrected point, relative to the step.
+const MAX_CORRECTION: f64 = 0.3;
 
 /// Settings of a continuation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -425,6 +429,10 @@ where
             }
             let z_pred = &current.z + &current.tangent * ds;
             let corrected = self.correct(&z_pred, &current.tangent);
+            // A corrector that lands far from the predictor has likely jumped to another
+            // sheet of the branch (across an S-shaped pair of folds): retry shorter.
+            let corrected =
+                corrected.filter(|(z, _, _)| (z - &z_pred).norm() <= MAX_CORRECTION * ds);
             let Some((z, ev, iterations)) = corrected else {
                 ds *= 0.5;
                 if ds < settings.min_step_fraction {
