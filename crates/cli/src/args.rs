@@ -196,8 +196,10 @@ pub struct SweepArgs {
         required = true
     )]
     pub coord: Vec<String>,
-    /// Also compute the maximal Lyapunov exponent at every point; it then decides between
-    /// quasi-periodic and chaotic (about twice the work per point).
+    /// Also compute the maximal Lyapunov exponent at every point (over at least 1000
+    /// periods); it alone can make a point chaotic or quasi-periodic, so without it a
+    /// point whose periodic orbit Newton does not confirm is undetermined (about six times
+    /// the work on an irregular sweep).
     #[arg(long)]
     pub lyapunov: bool,
     /// Largest integration step in seconds (RK4 takes more steps per period if needed)

@@ -11,11 +11,13 @@ use super::coords::Coord;
 use super::{ParamError, Params, Seats, Vehicle, VehicleState, STATE_LEN};
 
 /// Least number of periods over which a sweep point's maximal exponent is measured (from
-/// the end of the transient), whatever the kept window: the exponent is computed only at
-/// points whose periodic orbit Newton does not confirm, and it needs about this many
-/// periods for its block estimate to be precise enough (standard error below a third of
-/// the 0.01-per-period floor on the paper's tori) to tell a torus from chaos. On the 7-DOF
-/// `phase_fr` sweep (121 points) it raises the cost from about 10 s to about 30 s.
+/// the end of the transient), whatever the kept window. The exponent is computed only with
+/// `--lyapunov` (without it a point whose periodic orbit Newton does not confirm is
+/// undetermined); it needs about this many periods for its block estimate to be precise
+/// enough (standard error below a third of the 0.01-per-period floor on the paper's tori)
+/// to tell a torus from chaos. On the 7-DOF `phase_fr` sweep (121 points, both cores) the
+/// cost is about 5 s without `--lyapunov` and 30 s with it (14 s with the former 200-period
+/// exponent, which could not tell a torus from chaos).
 pub const SWEEP_EXPONENT_PERIODS: u64 = 1000;
 
 /// The vehicle computed at one point: the base parameters with the swept ones set.
@@ -41,6 +43,7 @@ impl VehicleTask {
         let first = coords[0].index;
         let classify = ClassifySettings {
             min_exponent_periods: SWEEP_EXPONENT_PERIODS,
+            exponent_when_undecided: settings.lyapunov,
             observable: first,
             observable_rate: (first < dof).then_some(first + dof),
             ..ClassifySettings::default()
