@@ -13,7 +13,8 @@ use crate::args::SimArgs;
 use ridechaos::output::Output;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 
-/// Options of `simulate`.
+/// Options of `simulate`. The summary reports, per wheel, the fraction of the kept samples
+/// with the tyre off the road and the longest flight (under `--tyre-contact unilateral`).
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
@@ -33,7 +34,7 @@ pub struct SimulateArgs {
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let setup = args.sim.setup()?;
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.vehicle_on_road()?;
     let coord = vehicle
         .index_of(&args.coord)
         .filter(|&i| i < vehicle.dof())
@@ -122,6 +123,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ];
         multi_panel(&spec, 2, &panels)?;
     }
+    let dt = trajectory.period / samples as f64;
+    let contact =
+        super::ride::contact_summary(&vehicle, trajectory.times[0], dt, &trajectory.states);
     let final_state: Map<String, Value> = names
         .iter()
         .zip(&trajectory.final_state[..dim])
@@ -136,6 +140,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         print_json(&json!({
             "t_end": trajectory.t_end,
             "final_state": final_state,
+            "tyre_contact": setup.road.tyre_contact,
+            "contact": contact,
             "out": path,
             "elapsed_s": elapsed,
         }));
@@ -146,6 +152,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             vehicle.dof(),
             path.display()
         );
+        super::ride::print_contact(&contact);
     }
     Ok(())
 }
