@@ -40,6 +40,10 @@ pub enum Command {
     Classify(commands::classify::ClassifyArgs),
     /// Body heave, pitch and roll time series side by side.
     Modes(commands::modes::ModesArgs),
+    /// A periodic orbit by Newton shooting, with its Floquet multipliers.
+    Orbit(commands::orbit::OrbitArgs),
+    /// Continuation of periodic orbits in a parameter, with their bifurcations.
+    Continuation(commands::continuation::ContinuationArgs),
     /// Bifurcation diagram over any parameter.
     Bifurcation(commands::bifurcation::BifurcationArgs),
     /// Frequency response with jumps and hysteresis.
@@ -194,8 +198,10 @@ pub struct SweepArgs {
     /// works too); required except for ride-metric sweeps (`--metric`).
     #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',')]
     pub coord: Vec<String>,
-    /// Also compute the maximal Lyapunov exponent at every point; it then decides between
-    /// quasi-periodic and chaotic (about twice the work per point).
+    /// Also compute the maximal Lyapunov exponent at every point (over at least 1000
+    /// periods); it alone can make a point chaotic or quasi-periodic, so without it a
+    /// point whose periodic orbit Newton does not confirm is undetermined (about six times
+    /// the work on an irregular sweep).
     #[arg(long)]
     pub lyapunov: bool,
     /// Largest integration step in seconds (RK4 takes more steps per period if needed)

@@ -13,6 +13,7 @@ pub mod error;
 pub mod integrate;
 pub mod lanes;
 pub mod observe;
+pub mod periodic;
 pub mod problems;
 pub mod simulation;
 pub mod state;

@@ -342,9 +342,11 @@ fn verdicts_do_not_depend_on_the_step() {
     use ridechaos_core::analysis::classify::{classify, ClassifySettings, Indicators, Verdict};
     use ridechaos_core::integrate::Integrator;
     use ridechaos_core::simulation::Window;
+    // The window of `ridechaos classify` on the vehicle: 1000 kept periods give the
+    // exponent the precision a torus verdict needs (its 3-SE interval within the floor).
     let window = Window {
         transient_periods: 300,
-        kept_periods: 300,
+        kept_periods: 1000,
         samples_per_period: 0,
         max_step: f64::INFINITY,
     };
@@ -372,7 +374,7 @@ fn verdicts_do_not_depend_on_the_step() {
                     &window,
                     &settings,
                     Indicators {
-                        lyapunov: false,
+                        lyapunov: true,
                         spectrum: false,
                     },
                 );
@@ -380,6 +382,15 @@ fn verdicts_do_not_depend_on_the_step() {
             })
             .collect();
         assert_eq!(verdicts[0], verdicts[1], "phase_fr = {phase_fr}");
+        // The verdicts are grounded (no fallback): the tori have an exponent consistent
+        // with zero.
+        if phase_fr > 28.0 {
+            assert_eq!(
+                verdicts[0],
+                (Verdict::QuasiPeriodic, None),
+                "phase_fr = {phase_fr}"
+            );
+        }
         if phase_fr < 28.0 {
             // Between the paper's irregular bands 0-25 and 28-86 deg: period 1.
             assert_eq!(verdicts[0], (Verdict::Periodic, Some(1)));
