@@ -54,9 +54,25 @@ impl SystemName {
         }
     }
 
+    /// Every system, the vehicle first.
+    pub const ALL: [SystemName; 7] = [
+        SystemName::Vehicle,
+        SystemName::Lorenz,
+        SystemName::Rossler,
+        SystemName::Duffing,
+        SystemName::DuffingHardening,
+        SystemName::Torus,
+        SystemName::ForcedLinear,
+    ];
+
+    /// The system called `name` (as on the command line), if any.
+    pub fn from_name(name: &str) -> Option<SystemName> {
+        SystemName::ALL.into_iter().find(|s| s.as_str() == name)
+    }
+
     /// Parameters of a validation system with their defaults (empty for the vehicle, whose
     /// parameters live in `Setup`).
-    fn parameters(self) -> Vec<(&'static str, f64)> {
+    pub fn parameters(self) -> Vec<(&'static str, f64)> {
         match self {
             SystemName::Vehicle => Vec::new(),
             SystemName::Lorenz => vec![("sigma", 10.0), ("rho", 28.0), ("beta", 8.0 / 3.0)],
@@ -84,7 +100,7 @@ impl SystemName {
     }
 
     /// Default `(transient, kept periods, RK4 steps per period)` in units of the time scale.
-    fn default_window(self) -> (u64, u64, u32) {
+    pub fn default_window(self) -> (u64, u64, u32) {
         match self {
             SystemName::Vehicle => (300, 200, 200),
             SystemName::Lorenz | SystemName::Rossler => (100, 10_000, 100),
@@ -148,6 +164,13 @@ impl<S: Linearized<N>, const N: usize> Model<S, N> {
     /// Whether this is the vehicle.
     pub fn is_vehicle(&self) -> bool {
         self.name == SystemName::Vehicle
+    }
+
+    /// The vehicle model, when this is the vehicle.
+    pub fn vehicle(&self) -> Option<ridechaos_models::vehicle::Vehicle> {
+        self.is_vehicle()
+            .then(|| self.setup.vehicle().ok())
+            .flatten()
     }
 
     /// Number of active state components.
