@@ -1,5 +1,6 @@
 //! Analyses of trajectories: spectra, correlations, sections, Lyapunov exponents, the 0-1
-//! test, period detection and the classification of motion.
+//! test, period detection and the classification of motion (summarised in the repository's
+//! `docs/analyses.md`).
 //!
 //! # Signal analyses
 //! The modules below work on sampled data only (slices of `f64`, or of points for a section)

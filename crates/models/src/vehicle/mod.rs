@@ -1,5 +1,6 @@
 //! The nonlinear full-vehicle ride model with passengers (Fakhraei et al., Scientia Iranica B
-//! 24 (2017) 1051-1068): parameters, seats, road and equations of motion.
+//! 24 (2017) 1051-1068): parameters, seats, road and equations of motion. The equations,
+//! sign conventions and parameter table are stated in the repository's `docs/model.md`.
 
 mod coords;
 mod lanes;

@@ -2,7 +2,7 @@
 //! resolution, and what the paper claims about it.
 //!
 //! Every entry is run by the one driver ([`super::driver`]); adding a figure means adding a
-//! row here, never a program. The claims are those listed in `ANALYSES.md`; a claim marked
+//! row here, never a program. The claims are those listed in `docs/analyses.md`; a claim marked
 //! *derived* follows from a listed claim (for instance, a case whose `phase_fr` lies in one
 //! of the paper's irregular bands should be irregular) and says so in its text.
 
@@ -205,9 +205,9 @@ const PHASE_FR_66: Overrides = &[("phase_fr", 66.0)];
 const STIFF_SEAT_AND_SUSPENSION: Overrides = &[("k_b", 25000.0), ("k_sf", 50000.0)];
 
 const FIG6_BANDS: &str = "irregular motion for phase_fr in 0-25, 28-86 and 310-360 deg, \
-                          period-1 elsewhere (ANALYSES.md, Figure 6)";
+                          period-1 elsewhere (the paper, Figure 6)";
 const DEFAULT_CHAOTIC: &str = "the default case (phase_lr = 9, phase_fr = 35 deg) is chaotic \
-                               (ANALYSES.md)";
+                               (the paper)";
 
 /// The paper's figures 2-19.
 pub const STUDIES: &[Study] = &[
@@ -282,14 +282,14 @@ pub const STUDIES: &[Study] = &[
                 at_hz: &[1.4, 3.1, 4.0],
                 tolerance_hz: 0.1,
                 text: "for the seats, a large jump at 1.4 Hz, a slight one at 3.1 Hz and a \
-                       smaller one at 4 Hz (ANALYSES.md)",
+                       smaller one at 4 Hz (the paper)",
             },
             Claim::Jumps {
                 coords: &["z_s", "zu_fl"],
                 at_hz: &[3.1, 4.0],
                 tolerance_hz: 0.1,
                 text: "for zs and zu_fl, a large jump at 3.1 Hz and a smaller one at 4 Hz \
-                       (ANALYSES.md)",
+                       (the paper)",
             },
         ],
     },
@@ -428,7 +428,7 @@ pub const STUDIES: &[Study] = &[
             periods: (2000, 200),
         },
         claims: &[Claim::PositiveExponent {
-            text: "the default case has a positive maximal Lyapunov exponent (ANALYSES.md)",
+            text: "the default case has a positive maximal Lyapunov exponent (the paper)",
         }],
     },
     Study {
@@ -441,7 +441,7 @@ pub const STUDIES: &[Study] = &[
             max_lag_periods: 50,
         },
         claims: &[Claim::Decays {
-            text: "the autocorrelation of the default case decays to zero (ANALYSES.md)",
+            text: "the autocorrelation of the default case decays to zero (the paper)",
         }],
     },
     Study {

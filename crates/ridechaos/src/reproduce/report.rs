@@ -507,7 +507,7 @@ pub fn render(
         let claims = s["claims"].as_array().cloned().unwrap_or_default();
         if claims.is_empty() {
             md.push_str(
-                "**The paper's claims:** ANALYSES.md lists no claim for this figure and none \
+                "**The paper's claims:** docs/analyses.md lists no claim for this figure and none \
                  follows from the listed ones; ridechaos's result is reported for reference.\n\n",
             );
         } else {
@@ -662,7 +662,7 @@ const METHOD: &str = "
 - One table of figure specifications (`crates/ridechaos/src/reproduce/figures.rs`) run by
   one driver (one file per kind of study); every figure folder holds its data CSVs, its PNG
   figure(s), `summary.json` and `manifest.json`.
-- Model and parameters: MODEL.md and Table 1 (A = 0.06 m, f = 3.2 Hz, phase_lr = 9 deg,
+- Model and parameters: [docs/model.md](docs/model.md) and Table 1 (A = 0.06 m, f = 3.2 Hz, phase_lr = 9 deg,
   phase_fr = 35 deg unless a study changes them), zero initial state, fixed-step RK4 with 200
   steps per forcing period.
 - Bifurcation diagrams (figures 2, 6, 7, 8, 16, 17, 18) continue the state from one parameter
@@ -687,7 +687,7 @@ const METHOD: &str = "
   repeats with a period up to 16; otherwise the maximal exponent decides (positive only when
   its block estimate over the second half of the run exceeds three standard errors and
   0.01 per forcing period), with the 0-1 test of Gottwald and Melbourne as further evidence.
-- Claims marked *derived* follow from a claim listed in ANALYSES.md (for instance, a case
+- Claims marked *derived* follow from a claim listed in [docs/analyses.md](docs/analyses.md) (for instance, a case
   whose phase_fr lies in one of the paper's irregular bands should be irregular). A band
   claim agrees when at least 90 % of the grid points have the claimed status, disagrees below
   60 %. A chaos claim is met only by a chaotic verdict; quasi-periodic motion, irregular but
