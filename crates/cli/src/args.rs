@@ -16,7 +16,12 @@ use crate::commands;
 /// Simulate nonlinear vehicle ride models and tell, with evidence, whether their vibration
 /// is periodic, quasi-periodic or chaotic.
 #[derive(Debug, Parser)]
-#[command(name = "ridechaos", version, about)]
+#[command(
+    name = "ridechaos",
+    version,
+    after_help = "Run `ridechaos <COMMAND> --help` for the options of a command. The model is \
+                  described in docs/model.md, the analyses in docs/analyses.md."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -50,6 +55,15 @@ pub enum Command {
     Merge(commands::merge::MergeArgs),
     /// The paper's studies: data, figures and a report per figure.
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Print a shell completion script: `ridechaos completions bash > ~/.local/share/bash-completion/completions/ridechaos`.
+    Completions(CompletionsArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell: bash, zsh, fish, elvish or powershell.
+    #[arg(value_enum, value_name = "SHELL")]
+    pub shell: clap_complete::Shell,
 }
 
 #[derive(Debug, Args)]
@@ -87,10 +101,12 @@ pub struct SimArgs {
     /// Forcing periods integrated and discarded [default: 300].
     #[arg(long, value_name = "N")]
     pub transient: Option<u64>,
-    /// Forcing periods recorded [default: 200].
+    /// Forcing periods recorded [default: 200; 1000 for classify and lyapunov of the
+    /// vehicle, unless --config's [integration] table sets periods].
     #[arg(long, value_name = "N")]
     pub periods: Option<u64>,
-    /// Output folder (created whole or not at all) [default: out/<command>].
+    /// Output folder (created whole or not at all) [default: out/<command>; classify writes
+    /// nothing without --out].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Print a JSON summary on stdout (and nothing else there).

@@ -11,6 +11,7 @@ use ridechaos_core::integrate::Integrator;
 use ridechaos_core::problems::{Duffing, ForcedLinearOscillator, Lorenz, Rossler, Torus};
 use ridechaos_core::simulation::{time_scale, Window};
 use ridechaos_core::Linearized;
+use ridechaos_io::format_f64;
 use serde_json::{json, Map, Value};
 
 use crate::bad_input;
@@ -122,14 +123,17 @@ fn duffing_parameters(d: Duffing) -> Vec<(&'static str, f64)> {
 }
 
 /// Kept periods of the vehicle's exponent-based commands (`classify`, `lyapunov`) when
-/// neither `--periods` nor `--config` gives them: the running exponent needs a long window
-/// to settle.
+/// neither `--periods` nor the `[integration]` table of `--config` gives them: the running
+/// exponent needs a long window to settle.
 pub const VEHICLE_EXPONENT_PERIODS: u64 = 1000;
 
 /// `sim` with the vehicle's long default window for exponent-based commands.
 pub fn long_window(sim: &SimOptions, system: SystemName) -> SimOptions {
     let mut sim = sim.clone();
-    if system == SystemName::Vehicle && sim.periods.is_none() && sim.config.is_none() {
+    if system == SystemName::Vehicle
+        && sim.periods.is_none()
+        && !crate::sweep::config_sets(sim.config.as_deref(), "periods")
+    {
         sim.periods = Some(VEHICLE_EXPONENT_PERIODS);
     }
     sim
@@ -273,6 +277,53 @@ impl<S: Linearized<N>, const N: usize> Model<S, N> {
     /// The simulation window with `samples_per_period` samples of the kept series.
     pub fn window(&self, samples_per_period: u64) -> Window {
         self.setup.window(samples_per_period)
+    }
+
+    /// Which model, parameters and window an analysis used, in two lines for people.
+    pub fn context(&self) -> String {
+        let model = if self.is_vehicle() {
+            let table = ridechaos_models::vehicle::Params::default();
+            let changed: Vec<String> = ridechaos_models::vehicle::Params::INFO
+                .iter()
+                .filter_map(|info| {
+                    let value = self.setup.params.get(info.name).ok()?;
+                    let default = table.get(info.name).ok()?;
+                    (value.to_bits() != default.to_bits())
+                        .then(|| format!("{} = {} {}", info.name, format_f64(value), info.unit))
+                })
+                .collect();
+            format!(
+                "vehicle, {} DOF (seats {}), Table 1 parameters{}",
+                self.dim() / 2,
+                self.setup.seat_letters().join(","),
+                if changed.is_empty() {
+                    String::new()
+                } else {
+                    format!(" with {}", changed.join(", "))
+                }
+            )
+        } else {
+            let params: Vec<String> = self
+                .params
+                .iter()
+                .map(|(n, v)| format!("{n} = {}", format_f64(*v)))
+                .collect();
+            format!("--system {} ({})", self.name.as_str(), params.join(", "))
+        };
+        let integrator = match self.setup.integrator {
+            Integrator::Rk4 { steps_per_period } => {
+                format!("RK4 with {steps_per_period} steps per period")
+            }
+            Integrator::Dop853 { rtol, atol } => {
+                format!("DOP853 with rtol {rtol:e}, atol {atol:e}")
+            }
+        };
+        format!(
+            "model: {model}\nwindow: {} periods discarded, {} kept (T = {} s), {integrator}",
+            self.setup.transient,
+            self.setup.periods,
+            format_f64(self.period()),
+        )
     }
 
     /// The system's description for JSON and manifests.

@@ -183,6 +183,7 @@ impl Analysis for Classify<'_> {
             }
             print_json(&summary);
         } else {
+            println!("{}", model.context());
             print_summary(&model.names[coord], &classification);
             if let Some(p) = &path {
                 eprintln!("wrote {}", p.display());
@@ -214,9 +215,9 @@ fn print_summary(coord: &str, c: &Classification) {
                 "not converged"
             },
             if x.positive {
-                "positive"
+                "significantly positive"
             } else {
-                "not positive"
+                "not significantly positive"
             }
         );
     }

@@ -34,6 +34,17 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Map(args) => map::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Completions(args) => {
+            use clap::CommandFactory;
+            let mut command = Cli::command();
+            clap_complete::generate(
+                args.shell,
+                &mut command,
+                "ridechaos",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
     }
 }
 

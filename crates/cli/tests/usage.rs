@@ -1,0 +1,122 @@
+//! What a new user meets first: the command list, shell completions, the example
+//! configurations, and what `classify` says about the case it ran.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn ridechaos() -> Command {
+    Command::cargo_bin("ridechaos").expect("binary built")
+}
+
+fn stdout(args: &[&str]) -> String {
+    let out = ridechaos().args(args).output().expect("runs");
+    assert!(
+        out.status.success(),
+        "ridechaos {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+#[test]
+fn top_level_help_lists_every_command_with_a_line() {
+    let help = stdout(&["--help"]);
+    for command in [
+        "params",
+        "simulate",
+        "poincare",
+        "classify",
+        "bifurcation",
+        "frequency-response",
+        "reproduce",
+        "completions",
+    ] {
+        let line = help
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{command} ")))
+            .unwrap_or_else(|| panic!("no line for {command} in:\n{help}"));
+        assert!(line.split_whitespace().count() > 2, "{line}");
+    }
+}
+
+#[test]
+fn completions_name_the_commands_for_each_shell() {
+    let bash = stdout(&["completions", "bash"]);
+    assert!(bash.contains("_ridechaos()") && bash.contains("frequency-response"));
+    let fish = stdout(&["completions", "fish"]);
+    assert!(fish.contains("complete -c ridechaos") && fish.contains("bifurcation"));
+    let zsh = stdout(&["completions", "zsh"]);
+    assert!(zsh.starts_with("#compdef ridechaos"));
+    let out = ridechaos().args(["completions", "cmd"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn every_example_configuration_is_valid() {
+    let mut found = 0;
+    for entry in std::fs::read_dir(examples()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            found += 1;
+            let config = path.to_str().unwrap();
+            let text = stdout(&[
+                "classify",
+                "--config",
+                config,
+                "--transient",
+                "5",
+                "--periods",
+                "10",
+                "--no-lyapunov",
+            ]);
+            assert!(text.contains("verdict:"), "{config}: {text}");
+        }
+    }
+    assert!(found >= 3, "{found} example configurations");
+}
+
+#[test]
+fn classify_says_which_model_parameters_and_window_it_used() {
+    let config = examples().join("stiff-seat-and-suspension.toml");
+    let text = stdout(&[
+        "classify",
+        "--config",
+        config.to_str().unwrap(),
+        "--seats",
+        "b",
+        "--transient",
+        "20",
+        "--periods",
+        "30",
+        "--no-lyapunov",
+    ]);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("model: vehicle, 8 DOF (seats b), Table 1 parameters with k_sf = 50000 N/m, k_b = 25000 N/m")
+    );
+    assert_eq!(
+        lines.next(),
+        Some("window: 20 periods discarded, 30 kept (T = 0.3125 s), RK4 with 200 steps per period")
+    );
+}
+
+#[test]
+fn a_config_without_periods_keeps_the_long_default_window() {
+    // The example sets parameters only: classify keeps its 1000 periods (1001 section points).
+    let config = examples().join("stiff-seat-and-suspension.toml");
+    let out = ridechaos()
+        .args(["classify", "--config", config.to_str().unwrap()])
+        .args(["--transient", "10", "--no-lyapunov", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["evidence"]["section_points"], 1001);
+}
