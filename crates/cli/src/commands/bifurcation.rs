@@ -5,24 +5,18 @@
 //! visiting order, a point's coordinates in `--coord` order), `points.csv` (one row per
 //! parameter value, in visiting order), `bifurcation.png` and `manifest.json`.
 
-use std::path::Path;
-
 use anyhow::{anyhow, Result};
 use clap::Args;
 use ridechaos_core::sweep::{GridOptions, Parallelism, Point, Sweep, SweepMode};
 use ridechaos_models::vehicle::STATE_LEN;
-use ridechaos_plot::{Colormap, DensityPanel, FigureSpec};
-use serde_json::{json, Value};
+use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
-use ridechaos::sweep::{
-    build_grid, check_param, check_points, identity_coords, optional_column, param_label,
-    parse_coords, period_val, read_table,
-};
+use ridechaos::sweep::{build_grid, check_param, check_points, parse_coords, period_val};
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
@@ -153,7 +147,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
     for file in &files {
         staging.assemble(file.name, &file.header, &["sweep"])?;
     }
-    let summary = write_summary(staging.path(), &identity)?;
+    let summary = ridechaos::sweep::bifurcation::write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
     let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
@@ -195,60 +189,4 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
         Val::opt(o.distinct_points.map(|n| n as f64)),
     ]];
     vec![samples, verdict]
-}
-
-/// Draw `bifurcation.png` from the finished CSV files in `dir`; returns the summary
-/// (`{"points": [{"param", "verdict", "period"}...]}`).
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
-    let points = read_table(dir, "points.csv")?;
-    let params = points.column_f64("param")?;
-    let verdicts = points.column_text("verdict")?;
-    let periods = optional_column(&points, "period")?;
-    let list: Vec<Value> = params
-        .iter()
-        .zip(&verdicts)
-        .zip(&periods)
-        .map(|((p, v), k)| json!({"param": p, "verdict": v, "period": k.map(|k| k as u64)}))
-        .collect();
-
-    let samples = read_table(dir, "bifurcation.csv")?;
-    let x = samples.column_f64("param")?;
-    let names = samples.column_text("coord")?;
-    let y = samples.column_f64("value")?;
-    let coords = identity_coords(identity);
-    let param = identity["param"].as_str().unwrap_or("param");
-    let mut series: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); coords.len()];
-    for ((&xi, name), &yi) in x.iter().zip(&names).zip(&y) {
-        if let Some(k) = coords.iter().position(|c| c == name) {
-            series[k].0.push(xi);
-            series[k].1.push(yi);
-        }
-    }
-    let labels: Vec<String> = coords
-        .iter()
-        .map(|c| format!("{c} ({})", Coord::unit(c)))
-        .collect();
-    let panels: Vec<DensityPanel<'_>> = series
-        .iter()
-        .zip(&labels)
-        .filter(|((xs, _), _)| !xs.is_empty())
-        .map(|((xs, ys), label)| DensityPanel {
-            y_label: label,
-            x: xs,
-            y: ys,
-        })
-        .collect();
-    if !panels.is_empty() {
-        let columns = if panels.len() > 2 { 2 } else { 1 };
-        let rows = panels.len().div_ceil(columns) as u32;
-        let spec = FigureSpec::new(
-            dir.join("bifurcation.png"),
-            format!("Bifurcation diagram against {param}"),
-            param_label(param),
-            "",
-        )
-        .with_size(1000 * columns as u32, (320 * rows + 120).max(700));
-        ridechaos_plot::bifurcation(&spec, &panels, columns, Colormap::Grey)?;
-    }
-    Ok(json!({ "points": list }))
 }

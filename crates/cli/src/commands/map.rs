@@ -5,15 +5,11 @@
 //! ascending and the columns of each row in `--direction`), `map.png` (the verdicts) and
 //! `manifest.json`.
 
-use std::collections::BTreeMap;
-use std::path::Path;
-
 use anyhow::{anyhow, Result};
 use clap::Args;
 use ridechaos_core::sweep::{Cell, Grid2, GridOptions, MapSweep, Parallelism, SweepMode};
 use ridechaos_models::vehicle::STATE_LEN;
-use ridechaos_plot::{Category, FigureSpec, Heatmap, HeatmapValues, PALETTE};
-use serde_json::{json, Value};
+use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
@@ -21,8 +17,7 @@ use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
 use ridechaos::sweep::{
-    build_grid, check_param, check_points, identity_coords, optional_column, param_label,
-    parse_coords, period_val, read_table, MAX_SWEEP_POINTS,
+    build_grid, check_param, check_points, parse_coords, period_val, MAX_SWEEP_POINTS,
 };
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
@@ -177,7 +172,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
     }
     drop(part);
     staging.assemble("map.csv", &files[0].header, &["map"])?;
-    let summary = write_summary(staging.path(), &identity)?;
+    let summary = ridechaos::sweep::map::write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
     let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
@@ -209,81 +204,4 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
     row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));
     row.push(Val::opt(o.mle_per_s));
     vec![vec![row]]
-}
-
-/// Categories of the verdict map.
-const CATEGORIES: [&str; 7] = [
-    "equilibrium",
-    "period 1",
-    "period 2",
-    "period 3 or more",
-    "quasi-periodic",
-    "chaotic",
-    "diverged",
-];
-
-fn category(verdict: &str, period: Option<f64>) -> usize {
-    match (verdict, period) {
-        ("equilibrium", _) => 0,
-        ("periodic", Some(k)) if k <= 1.0 => 1,
-        ("periodic", Some(k)) if k <= 2.0 => 2,
-        ("periodic", _) => 3,
-        ("quasi-periodic", _) => 4,
-        ("chaotic", _) => 5,
-        ("diverged", _) => 6,
-        _ => CATEGORIES.len(),
-    }
-}
-
-/// Draw `map.png` from the finished `map.csv` in `dir`; returns the verdict counts.
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
-    let table = read_table(dir, "map.csv")?;
-    let row = table.column_f64("row")?;
-    let col = table.column_f64("col")?;
-    let verdicts = table.column_text("verdict")?;
-    let periods = optional_column(&table, "period")?;
-    let axis = |key: &str| -> Vec<f64> {
-        let g = &identity[key];
-        let (from, step) = (
-            g["from"].as_f64().unwrap_or(0.0),
-            g["step"].as_f64().unwrap_or(1.0),
-        );
-        let count = g["count"].as_u64().unwrap_or(0) as usize;
-        (0..count).map(|i| from + i as f64 * step).collect()
-    };
-    let y = axis("grid");
-    let x = axis("grid2");
-    let mut cells = vec![CATEGORIES.len(); x.len() * y.len()];
-    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
-    for r in 0..table.rows.len() {
-        let (i, j) = (row[r] as usize, col[r] as usize);
-        if i < y.len() && j < x.len() {
-            cells[i * x.len() + j] = category(verdicts[r], periods[r]);
-        }
-        *counts.entry(verdicts[r].to_string()).or_default() += 1;
-    }
-    let categories: Vec<Category<'_>> = CATEGORIES
-        .iter()
-        .zip(PALETTE.iter().cycle())
-        .map(|(name, &colour)| Category { name, colour })
-        .collect();
-    let param = identity["param"].as_str().unwrap_or("param");
-    let param2 = identity["param2"].as_str().unwrap_or("param2");
-    let coords = identity_coords(identity);
-    let spec = FigureSpec::new(
-        dir.join("map.png"),
-        format!("Verdicts ({})", coords.join(", ")),
-        param_label(param2),
-        param_label(param),
-    );
-    let map = Heatmap {
-        x: &x,
-        y: &y,
-        values: HeatmapValues::Categorical {
-            cells: &cells,
-            categories: &categories,
-        },
-    };
-    ridechaos_plot::heatmap(&spec, &map)?;
-    Ok(json!({ "verdicts": counts }))
 }

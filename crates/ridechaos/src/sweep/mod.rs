@@ -1,5 +1,6 @@
 //! What the sweeps share besides the engine: their limits, the checks of what they will
-//! visit, and reading back the tables of a finished sweep.
+//! visit, reading back the tables of a finished sweep, and the summary (figure and
+//! features) of each kind of sweep.
 
 use std::fs;
 use std::path::Path;
@@ -11,6 +12,10 @@ use ridechaos_models::vehicle::{Coord, Params, Vehicle};
 use serde_json::Value;
 
 use crate::bad_input;
+
+pub mod bifurcation;
+pub mod frequency_response;
+pub mod map;
 
 /// The most points a 1-D sweep, or cells a map, may hold.
 pub const MAX_SWEEP_POINTS: usize = 1_000_000;
