@@ -21,4 +21,4 @@ run figure6-independent bifurcation --param phase_fr --from 0 --to 360 --step 1 
   --mode independent --coord z_s --transient 300 --periods 200
 run figure5-continuation frequency-response --from 0.01 --to 10 --step 0.001 \
   --direction up --coord z_s
-cargo bench -q -p ridechaos-models --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true
+cargo bench -q -p ridechaos-models --features bench --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true

@@ -1,6 +1,6 @@
 //! Speed of the 11-DOF model: one right-hand side, one Jacobian-vector product, one RK4 step.
 //!
-//! Run with `cargo bench -p ridechaos-models --bench vehicle`.
+//! Run with `cargo bench -p ridechaos-models --features bench --bench vehicle`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
