@@ -3,7 +3,7 @@
 //! periodic, quasi-periodic or chaotic.
 //!
 //! This crate is the library behind the `ridechaos` command: validated setups from options
-//! ([`setup`]), the registry of systems every analysis runs on ([`system`]), output folders
+//! ([`setup`]) with their roads ([`road`]), the registry of systems every analysis runs on ([`system`]), output folders
 //! ([`output`]), what sweeps share ([`sweep`]) and the paper's studies ([`reproduce`]). The
 //! building blocks are re-exported: [`core`] (integrators, analyses, the sweep engine),
 //! [`models`] (the vehicle), [`io`] (file formats) and [`plot`] (figures); [`prelude`] holds
@@ -90,6 +90,7 @@
 pub mod error;
 pub mod output;
 pub mod reproduce;
+pub mod road;
 pub mod setup;
 pub mod sweep;
 pub mod system;

@@ -61,6 +61,11 @@ pub struct MapArgs {
     /// Order of the columns within a row.
     #[arg(long, value_enum, default_value = "up")]
     pub direction: DirectionArg,
+    /// Ride metrics to compute per cell instead of the verdict, comma separated (as for
+    /// `bifurcation --metric`, e.g. `b_weighted_rms`; the map shows the first). --param and
+    /// --param2 may then also be `speed` or `road_gd`.
+    #[arg(long, value_name = "NAMES")]
+    pub metric: Option<String>,
 }
 
 /// Columns of `map.csv` before the amplitudes.
@@ -77,6 +82,9 @@ pub fn map_header(coords: &[String]) -> Vec<String> {
 }
 
 pub fn run(args: &MapArgs) -> Result<()> {
+    if let Some(metric) = &args.metric {
+        return super::ride_sweep::map(args, metric);
+    }
     let setup = args.sim.setup()?;
     check_param(&args.param, "--param")?;
     check_param(&args.param2, "--param2")?;
@@ -86,7 +94,8 @@ pub fn run(args: &MapArgs) -> Result<()> {
             args.param2
         )));
     }
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.sweep_vehicle()?;
+    args.sweep.require_coords()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let options2 = GridOptions {
         from: "--from2",
@@ -172,7 +181,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
     }
     drop(part);
     staging.assemble("map.csv", &files[0].header, &["map"])?;
-    let summary = ridechaos::sweep::map::write_summary(staging.path(), &identity)?;
+    let summary = write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
     let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
@@ -204,4 +213,15 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
     row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));
     row.push(Val::opt(o.mle_per_s));
     vec![vec![row]]
+}
+
+/// The summary of a finished sweep in `dir`: the ride metrics' or the verdicts'.
+pub fn write_summary(
+    dir: &std::path::Path,
+    identity: &serde_json::Value,
+) -> Result<serde_json::Value> {
+    if super::ride_sweep::is_metric_sweep(identity) {
+        return super::ride_sweep::write_map_summary(dir, identity);
+    }
+    ridechaos::sweep::map::write_summary(dir, identity)
 }

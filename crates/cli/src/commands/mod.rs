@@ -11,6 +11,8 @@ pub mod modes;
 mod params;
 pub mod poincare;
 pub mod reproduce;
+pub mod ride;
+mod ride_sweep;
 pub mod simulate;
 pub mod spectrum;
 
@@ -45,6 +47,7 @@ pub fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Command::Ride(args) => ride::run(&args),
     }
 }
 
