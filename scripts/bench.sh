@@ -74,5 +74,5 @@ printf '  figure 6, 361 x 500 T        %6.2f s, %s x numba (121-point sweep scal
 printf '  figure 5 up and down         %6.2f s   [<= 10 s]\n' "$fig5"
 printf '  peak RSS 361 / 3601 points   %d / %d kB   [flat]\n' "$rss361" "$rss3601"
 if [ "${CRITERION:-0}" = 1 ]; then
-  cargo bench -q -p ridechaos-models --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true
+  cargo bench -q -p ridechaos-models --features bench --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true
 fi
