@@ -28,6 +28,31 @@ pub enum IoError {
         path: PathBuf,
     },
 
+    /// A folder is locked by another process that is writing it.
+    #[error(
+        "{} is already being written by {}",
+        .path.display(),
+        .pid.map_or("another process".to_string(), |p| format!("process {p}"))
+    )]
+    Locked {
+        /// The locked folder.
+        path: PathBuf,
+        /// The holder's process id, when recorded.
+        pid: Option<u32>,
+    },
+
+    /// An existing folder that is neither empty nor a ridechaos output folder (one holding a
+    /// ridechaos `manifest.json`): replacing it could destroy someone's files.
+    #[error(
+        "{} exists, is not empty and is not a ridechaos output folder (it holds no ridechaos \
+         manifest.json); it is left untouched",
+        .path.display()
+    )]
+    NotAnOutputFolder {
+        /// The folder.
+        path: PathBuf,
+    },
+
     /// The path has no usable final component (for example `/` or `..`).
     #[error("{} is not a usable folder name", .path.display())]
     InvalidPath {

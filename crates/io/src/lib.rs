@@ -48,14 +48,18 @@
 
 mod csv;
 mod error;
+mod lock;
 mod manifest;
 mod npy;
 mod output_dir;
 
 pub use crate::csv::{format_f64, parse_csv, parse_f64, read_csv, Cell, CsvTable, CsvWriter};
 pub use crate::error::{IoError, Result};
+pub use crate::lock::{FolderLock, LockState, LOCK_FILE};
 pub use crate::manifest::{
     fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
 };
 pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray};
-pub use crate::output_dir::{write_atomic, OutputDir};
+pub use crate::output_dir::{
+    check_replaceable, remove_stale_staging, write_atomic, OutputDir, Replace,
+};

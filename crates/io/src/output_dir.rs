@@ -6,9 +6,91 @@ use std::fs;
 use std::io::Write;
 use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
 
 use crate::error::{IoError, Result};
-use crate::manifest::{Manifest, MANIFEST_FILE};
+use crate::lock::{FolderLock, LockState};
+use crate::manifest::{read_manifest, Manifest, MANIFEST_FILE};
+
+/// Name of the program whose manifests mark a folder as replaceable output.
+const TOOL: &str = "ridechaos";
+
+/// Age after which a staging folder without a lock file (left by a run killed between
+/// creating it and locking it) counts as stale.
+const UNLOCKED_STALE_AFTER: Duration = Duration::from_secs(60);
+
+/// What an output folder may replace at its final path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Replace {
+    /// Only an empty folder or a ridechaos output folder (one whose `manifest.json` was
+    /// written by ridechaos); anything else is refused with [`IoError::NotAnOutputFolder`].
+    #[default]
+    OutputOnly,
+    /// Any folder, whatever it holds (the user asked for it).
+    Anything,
+}
+
+/// Checks that the folder at `path`, if any, may be replaced under `replace`: it is missing,
+/// empty, or a ridechaos output folder (or `replace` is [`Replace::Anything`]). A file or a
+/// link at `path` is always refused.
+pub fn check_replaceable(path: &Path, replace: Replace) -> Result<()> {
+    if !existing_dir(path)? || replace == Replace::Anything {
+        return Ok(());
+    }
+    let read_err = |source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let empty = fs::read_dir(path).map_err(read_err)?.next().is_none();
+    if empty {
+        return Ok(());
+    }
+    match read_manifest(path.join(MANIFEST_FILE)) {
+        Ok(m) if m.tool == TOOL => Ok(()),
+        _ => Err(IoError::NotAnOutputFolder {
+            path: path.to_path_buf(),
+        }),
+    }
+}
+
+/// Removes the hidden staging folders `.<name>.partial-*` beside `final_path` whose writer
+/// has ended (its lock is free, or it never took one and is older than a minute). Returns
+/// the folders removed; folders still being written are left alone.
+pub fn remove_stale_staging(final_path: &Path) -> Result<Vec<PathBuf>> {
+    let (parent, name) = parent_and_name(final_path)?;
+    let prefix = format!(".{name}.partial-");
+    let mut removed = Vec::new();
+    let Ok(entries) = fs::read_dir(&parent) else {
+        return Ok(removed);
+    };
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let is_staging = file_name.to_string_lossy().starts_with(&prefix)
+            && entry.file_type().is_ok_and(|t| t.is_dir());
+        if !is_staging {
+            continue;
+        }
+        let path = entry.path();
+        let stale = match FolderLock::probe(&path)? {
+            LockState::Free => true,
+            LockState::Held(_) => false,
+            LockState::Missing => entry
+                .metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age > UNLOCKED_STALE_AFTER),
+        };
+        if stale {
+            fs::remove_dir_all(&path).map_err(|source| IoError::Remove {
+                path: path.clone(),
+                source,
+            })?;
+            removed.push(path);
+        }
+    }
+    Ok(removed)
+}
 
 /// Distinguishes temporary names made by one process.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -40,7 +122,11 @@ enum Mode {
 ///
 /// A process killed outright (`SIGKILL`, Ctrl-C without a handler, power loss) cannot run its
 /// clean-up, so a staged run killed that way may leave a hidden `.<name>.partial-*` folder
-/// beside the output; it is never mistaken for output and may be deleted.
+/// beside the output; it is never mistaken for output, and [`remove_stale_staging`] removes
+/// it once its lock shows that its writer has ended.
+///
+/// An existing folder at the final path is replaced only if it is empty or a ridechaos output
+/// folder, unless [`Replace::Anything`] is asked for ([`OutputDir::create_with`]).
 ///
 /// ```
 /// use ridechaos_io::OutputDir;
@@ -58,7 +144,9 @@ pub struct OutputDir {
     final_path: PathBuf,
     work_path: PathBuf,
     mode: Mode,
+    replace: Replace,
     committed: bool,
+    lock: Option<FolderLock>,
 }
 
 /// Splits `path` into (parent, file name), treating a bare name as living in `.`.
@@ -125,27 +213,39 @@ impl OutputDir {
     /// an existing file or link, and creates the hidden working folder beside it (which proves
     /// the parent writable). On error nothing has been created.
     ///
-    /// If `final_path` is already a folder it is left untouched until `commit`, which replaces it.
+    /// If `final_path` is already a folder, it must be empty or a ridechaos output folder
+    /// (see [`Replace::OutputOnly`]); it is left untouched until `commit`, which replaces it.
+    /// The working folder is locked ([`FolderLock`]) until the commit.
     pub fn create(final_path: impl AsRef<Path>) -> Result<Self> {
+        Self::create_with(final_path, Replace::OutputOnly)
+    }
+
+    /// As [`create`](Self::create), with the rule for what may be replaced.
+    pub fn create_with(final_path: impl AsRef<Path>, replace: Replace) -> Result<Self> {
         let final_path = final_path.as_ref().to_path_buf();
         let (parent, name) = parent_and_name(&final_path)?;
         check_parent(&final_path, &parent)?;
-        existing_dir(&final_path)?;
+        check_replaceable(&final_path, replace)?;
         let work_path = parent.join(format!(".{name}.partial-{}", unique_suffix()));
         fs::create_dir(&work_path).map_err(|source| IoError::CreateDir {
             path: work_path.clone(),
             source,
         })?;
-        Ok(Self {
+        let mut dir = Self {
             final_path,
             work_path,
             mode: Mode::Staged,
+            replace,
             committed: false,
-        })
+            lock: None,
+        };
+        dir.lock = Some(FolderLock::acquire(&dir.work_path)?);
+        Ok(dir)
     }
 
     /// Opens `path` for writing in place, creating it if missing (its parent must exist).
-    /// Files already there are kept, so a sweep can skip the work they record.
+    /// Files already there are kept, so a sweep can skip the work they record. The caller
+    /// locks it with [`FolderLock`] for as long as it writes.
     pub fn open_resumable(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref().to_path_buf();
         let (parent, _) = parent_and_name(&path)?;
@@ -160,7 +260,9 @@ impl OutputDir {
             final_path: path.clone(),
             work_path: path,
             mode: Mode::Resumable,
+            replace: Replace::OutputOnly,
             committed: false,
+            lock: None,
         })
     }
 
@@ -219,7 +321,8 @@ impl OutputDir {
 
     /// Makes the folder appear at [`final_path`](Self::final_path) and returns that path.
     ///
-    /// Staged mode: if nothing is at the final path, the working folder is renamed there (one
+    /// Staged mode: the final path is checked again as in [`create`](Self::create). If nothing
+    /// is at the final path, the working folder is renamed there (one
     /// atomic step). If a folder is there already, it is renamed aside to a hidden
     /// `.<name>.old-<pid>-<n>`, the new one is renamed in, and the old one is deleted; if the
     /// second rename fails the old folder is put back. Readers therefore see either the complete
@@ -249,6 +352,11 @@ impl OutputDir {
                 source,
             })
         };
+        // The final path may have changed since `create`: check it again.
+        check_replaceable(&self.final_path, self.replace)?;
+        if let Some(lock) = &self.lock {
+            lock.remove_file()?;
+        }
         if !existing_dir(&self.final_path)? {
             rename(&self.work_path, &self.final_path)?;
             return Ok(self.final_path.clone());

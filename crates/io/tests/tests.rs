@@ -4,8 +4,8 @@ use std::fs;
 use std::path::Path;
 
 use ridechaos_io::{
-    fnv1a64, npy_header, read_csv, read_manifest, read_npy, write_atomic, write_npy, Cell,
-    CsvWriter, IoError, Manifest, OutputDir,
+    fnv1a64, npy_header, read_csv, read_manifest, read_npy, remove_stale_staging, write_atomic,
+    write_npy, Cell, CsvWriter, FolderLock, IoError, Manifest, OutputDir, Replace,
 };
 use serde_json::json;
 
@@ -97,13 +97,20 @@ fn existing_file_at_final_path_is_refused() {
     assert_eq!(fs::read(&out).unwrap(), b"file");
 }
 
+/// Makes `out` a committed ridechaos output folder holding `a.csv` = "old\n".
+fn previous_output(out: &Path) {
+    let dir = OutputDir::create(out).unwrap();
+    dir.write_file("a.csv", b"old\n").unwrap();
+    dir.write_file("stale.csv", b"old\n").unwrap();
+    dir.write_manifest(&mut sample_manifest()).unwrap();
+    dir.commit().unwrap();
+}
+
 #[test]
-fn commit_replaces_an_existing_folder() {
+fn commit_replaces_an_existing_output_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    fs::create_dir(&out).unwrap();
-    fs::write(out.join("stale.csv"), b"old\n").unwrap();
-    fs::write(out.join("a.csv"), b"old\n").unwrap();
+    previous_output(&out);
 
     let dir = OutputDir::create(&out).unwrap();
     dir.write_file("a.csv", b"new\n").unwrap();
@@ -111,7 +118,7 @@ fn commit_replaces_an_existing_folder() {
     assert_eq!(fs::read(out.join("a.csv")).unwrap(), b"old\n");
     dir.commit().unwrap();
 
-    assert_eq!(listing(&out), vec!["a.csv"]);
+    assert_eq!(listing(&out), vec!["a.csv"], "no lock file, no old files");
     assert_eq!(fs::read(out.join("a.csv")).unwrap(), b"new\n");
     assert_eq!(listing(tmp.path()), vec!["run"], "old folder removed");
 }
@@ -120,14 +127,88 @@ fn commit_replaces_an_existing_folder() {
 fn failed_run_keeps_the_previous_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    fs::create_dir(&out).unwrap();
-    fs::write(out.join("a.csv"), b"old\n").unwrap();
+    previous_output(&out);
     {
         let dir = OutputDir::create(&out).unwrap();
         dir.write_file("a.csv", b"half").unwrap();
     }
     assert_eq!(fs::read(out.join("a.csv")).unwrap(), b"old\n");
     assert_eq!(listing(tmp.path()), vec!["run"]);
+}
+
+#[test]
+fn a_folder_of_other_files_is_never_replaced_unless_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("thesis");
+    fs::create_dir_all(out.join("sub")).unwrap();
+    fs::write(out.join("thesis.txt"), b"years of work").unwrap();
+    let err = OutputDir::create(&out).unwrap_err();
+    assert!(matches!(err, IoError::NotAnOutputFolder { .. }), "{err:?}");
+    assert!(
+        err.to_string().contains("not a ridechaos output folder"),
+        "{err}"
+    );
+    assert_eq!(listing(&out), vec!["sub", "thesis.txt"]);
+    assert_eq!(
+        listing(tmp.path()),
+        vec!["thesis"],
+        "no staging folder left"
+    );
+
+    // A manifest of another program does not make it ours.
+    fs::write(out.join("manifest.json"), br#"{"tool": "other"}"#).unwrap();
+    assert!(OutputDir::create(&out).is_err());
+
+    // The files may change between create and commit: checked again at commit.
+    let empty = tmp.path().join("empty");
+    fs::create_dir(&empty).unwrap();
+    let dir = OutputDir::create(&empty).unwrap();
+    fs::write(empty.join("notes.txt"), b"written meanwhile").unwrap();
+    assert!(matches!(
+        dir.commit().unwrap_err(),
+        IoError::NotAnOutputFolder { .. }
+    ));
+    assert_eq!(listing(&empty), vec!["notes.txt"]);
+
+    // Asked for: replaced whole.
+    let dir = OutputDir::create_with(&out, Replace::Anything).unwrap();
+    dir.write_file("a.csv", b"new\n").unwrap();
+    dir.commit().unwrap();
+    assert_eq!(listing(&out), vec!["a.csv"]);
+}
+
+#[test]
+fn an_empty_folder_is_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    fs::create_dir(&out).unwrap();
+    let dir = OutputDir::create(&out).unwrap();
+    dir.write_file("a.csv", b"new\n").unwrap();
+    dir.commit().unwrap();
+    assert_eq!(listing(&out), vec!["a.csv"]);
+}
+
+#[test]
+fn staging_folders_of_ended_runs_are_removed_and_live_ones_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    // A run that ended without cleaning up: its lock file is there but nobody holds it.
+    let dead = tmp.path().join(".run.partial-999999-0");
+    fs::create_dir(&dead).unwrap();
+    drop(FolderLock::acquire(&dead).unwrap());
+    fs::write(dead.join("a.csv"), b"half").unwrap();
+    // A run still writing.
+    let live = OutputDir::create(&out).unwrap();
+    // Another output's staging folder and a user's hidden folder are not touched.
+    let other = tmp.path().join(".other.partial-999999-0");
+    fs::create_dir(&other).unwrap();
+    drop(FolderLock::acquire(&other).unwrap());
+
+    let removed = remove_stale_staging(&out).unwrap();
+    assert_eq!(removed, vec![dead.clone()]);
+    assert!(!dead.exists());
+    assert!(live.path().is_dir());
+    assert!(other.is_dir());
 }
 
 #[test]
