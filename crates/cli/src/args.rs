@@ -66,7 +66,7 @@ pub enum Method {
 pub struct SimArgs {
     /// TOML file with parameters (flat names as for --set), `seats`, and an [integration]
     /// table (method, steps_per_period, rtol, atol, transient, periods).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", value_parser = clap::value_parser!(PathBuf))]
     pub config: Option<PathBuf>,
     /// Override one parameter, e.g. --set phase_fr=66 (repeatable; after --config).
     #[arg(long = "set", value_name = "NAME=VALUE")]
@@ -92,9 +92,19 @@ pub struct SimArgs {
     /// Forcing periods recorded [default: 200].
     #[arg(long, value_name = "N")]
     pub periods: Option<u64>,
-    /// Output folder (created whole or not at all) [default: out/<command>].
-    #[arg(long, value_name = "DIR")]
+    /// Output folder (created whole or not at all) [default: out/<command>]. An existing
+    /// folder is replaced only when it is empty or an earlier ridechaos output (it holds a
+    /// ridechaos manifest.json); see --force.
+    #[arg(long, value_name = "DIR", value_parser = clap::value_parser!(PathBuf))]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it is a folder of other files: everything in it is deleted
+    /// once the new output is complete.
+    #[arg(long)]
+    pub force: bool,
+    /// Start even when the work estimated beforehand (integration steps, bytes written or
+    /// held in memory) is past the limits that otherwise refuse it.
+    #[arg(long)]
+    pub yes: bool,
     /// Print a JSON summary on stdout (and nothing else there).
     #[arg(long)]
     pub json: bool,

@@ -5,7 +5,9 @@
 
 mod args;
 mod commands;
+mod limits;
 mod output;
+mod progress;
 mod reproduce;
 mod setup;
 mod sweeping;
@@ -23,6 +25,14 @@ pub struct BadInput(pub String);
 /// Shorthand for a bad-input error.
 pub fn bad_input(message: impl Into<String>) -> anyhow::Error {
     BadInput(message.into()).into()
+}
+
+/// The command line as given, for manifests: arguments that are not valid UTF-8 (paths on
+/// Unix may be any bytes) are recorded lossily, with U+FFFD for the invalid bytes.
+pub fn command_line() -> Vec<String> {
+    std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect()
 }
 
 fn main() -> ExitCode {

@@ -4,41 +4,121 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Result;
-use ridechaos_io::{CsvWriter, Manifest, OutputDir};
+use ridechaos_io::{remove_stale_staging, CsvWriter, IoError, Manifest, OutputDir, Replace};
 use serde_json::Value;
 
+use crate::args::SimArgs;
 use crate::bad_input;
 use crate::setup::Setup;
 
 /// An output folder being written.
 pub struct Output {
-    dir: OutputDir,
+    /// The staged folder (taken by the commit).
+    dir: Option<OutputDir>,
     started: Instant,
+    /// The default parent `out` when this run created it (removed again if left empty).
+    created_parent: Option<PathBuf>,
+}
+
+/// The folder of `--out`, or `out/<command>`.
+pub fn out_path(out: Option<&Path>, command: &str) -> PathBuf {
+    out.map_or_else(|| PathBuf::from("out").join(command), Path::to_path_buf)
+}
+
+/// Creates the default parent folder `out` when `--out` is not given; returns it when this
+/// call created it, so that a failed run can remove it again.
+pub fn default_parent(out: Option<&Path>) -> Result<Option<PathBuf>> {
+    let parent = PathBuf::from("out");
+    if out.is_some() || parent.is_dir() {
+        return Ok(None);
+    }
+    std::fs::create_dir_all(&parent).map_err(|e| {
+        bad_input(format!(
+            "cannot create the default folder `out`: {e} (use --out DIR)"
+        ))
+    })?;
+    Ok(Some(parent))
+}
+
+/// Removes the default parent `out` if this run created it and it is still empty.
+pub fn remove_empty_parent(created: Option<&Path>) {
+    if let Some(parent) = created {
+        // Fails, harmlessly, when something is in it.
+        let _ = std::fs::remove_dir(parent);
+    }
+}
+
+/// The message for an output folder that cannot be used, with what to do about it.
+pub fn out_error(path: &Path, e: &IoError) -> anyhow::Error {
+    let hint = match e {
+        IoError::NotAnOutputFolder { .. } => {
+            "; choose another --out, or pass --force to replace it and everything in it"
+        }
+        _ => "",
+    };
+    bad_input(format!("--out {}: {e}{hint}", path.display()))
+}
+
+/// Removes the staging folders that runs which have ended left beside `path`, saying so.
+pub fn remove_stale(path: &Path) {
+    match remove_stale_staging(path) {
+        Ok(removed) => {
+            for p in removed {
+                eprintln!(
+                    "removed {}, left by an earlier run of --out {} that was interrupted",
+                    p.display(),
+                    path.display()
+                );
+            }
+        }
+        Err(e) => eprintln!("note: stale staging folders beside {} remain: {e}", path.display()),
+    }
 }
 
 impl Output {
-    /// Stage the folder `out` (or `out/<command>`); fails early, before any computation, when
-    /// it cannot be written.
+    /// Stage the folder `--out` (or `out/<command>`) of a simulating command, honouring
+    /// `--force`; fails early, before any computation, when it cannot be written.
+    pub fn begin_for(sim: &SimArgs, command: &str) -> Result<Output> {
+        let replace = if sim.force {
+            Replace::Anything
+        } else {
+            Replace::OutputOnly
+        };
+        Output::begin_with(sim.out.as_deref(), command, replace)
+    }
+
+    /// Stage the folder `out` (or `out/<command>`), replacing only an empty or ridechaos
+    /// folder there.
     pub fn begin(out: Option<&Path>, command: &str) -> Result<Output> {
-        let path = out.map_or_else(|| PathBuf::from("out").join(command), Path::to_path_buf);
-        if out.is_none() {
-            std::fs::create_dir_all("out").map_err(|e| {
-                bad_input(format!(
-                    "cannot create the default folder `out`: {e} (use --out DIR)"
-                ))
-            })?;
-        }
-        let dir = OutputDir::create(&path)
-            .map_err(|e| bad_input(format!("--out {}: {e}", path.display())))?;
+        Output::begin_with(out, command, Replace::OutputOnly)
+    }
+
+    /// Stage the folder `out` (or `out/<command>`) with the rule for what it may replace.
+    pub fn begin_with(out: Option<&Path>, command: &str, replace: Replace) -> Result<Output> {
+        let path = out_path(out, command);
+        let created_parent = default_parent(out)?;
+        remove_stale(&path);
+        let dir = match OutputDir::create_with(&path, replace) {
+            Ok(dir) => dir,
+            Err(e) => {
+                remove_empty_parent(created_parent.as_deref());
+                return Err(out_error(&path, &e));
+            }
+        };
         Ok(Output {
-            dir,
+            dir: Some(dir),
             started: Instant::now(),
+            created_parent,
         })
+    }
+
+    fn dir(&self) -> &OutputDir {
+        self.dir.as_ref().expect("the output folder is not committed yet")
     }
 
     /// Path of a file inside the staged folder.
     pub fn file(&self, name: &str) -> Result<PathBuf> {
-        Ok(self.dir.file_path(name)?)
+        Ok(self.dir().file_path(name)?)
     }
 
     /// Write a CSV file of numeric rows.
@@ -65,7 +145,7 @@ impl Output {
     }
 
     /// Write the manifest and make the folder appear at its final path.
-    pub fn commit(self, setup: Option<&Setup>, extra: Value) -> Result<PathBuf> {
+    pub fn commit(mut self, setup: Option<&Setup>, extra: Value) -> Result<PathBuf> {
         let (params, seats, integration) = match setup {
             Some(s) => (s.params_json(), s.seat_letters(), s.integration_json()),
             None => (Value::Null, Vec::new(), Value::Null),
@@ -73,14 +153,26 @@ impl Output {
         let mut manifest = Manifest::new(
             "ridechaos",
             env!("CARGO_PKG_VERSION"),
-            std::env::args().collect(),
+            crate::command_line(),
             params,
             seats,
             integration,
         );
         manifest.extra = extra;
         manifest.timing.elapsed_s = self.elapsed_s();
-        self.dir.write_manifest(&mut manifest)?;
-        Ok(self.dir.commit()?)
+        let dir = self.dir.take().expect("an output folder is committed once");
+        dir.write_manifest(&mut manifest)?;
+        let path = dir.final_path().to_path_buf();
+        let committed = dir.commit().map_err(|e| out_error(&path, &e))?;
+        self.created_parent = None;
+        Ok(committed)
+    }
+}
+
+impl Drop for Output {
+    fn drop(&mut self) {
+        // An uncommitted folder removes its staging folder first, then the parent it made.
+        drop(self.dir.take());
+        remove_empty_parent(self.created_parent.as_deref());
     }
 }

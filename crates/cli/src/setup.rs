@@ -12,6 +12,10 @@ use serde_json::{json, Value};
 
 use crate::args::{Method, SimArgs};
 use crate::bad_input;
+use crate::limits::{check_window_counts, num, series_bytes, Work};
+
+/// Smallest DOP853 relative tolerance: a few hundred times the `f64` rounding unit.
+pub const MIN_RTOL: f64 = 1e-14;
 
 /// The `[integration]` table of a configuration file.
 #[derive(Debug, Default, Deserialize)]
@@ -35,6 +39,8 @@ pub struct Setup {
     pub periods: u64,
     pub threads: usize,
     pub json: bool,
+    /// Start work past the estimate caps (`--yes`).
+    pub yes: bool,
     /// Which window settings the user gave (flags or `--config`) rather than left to the
     /// defaults, so that a command may choose defaults suited to its system.
     pub given: Given,
@@ -79,6 +85,12 @@ impl Setup {
             .clone()
             .or(seats_text)
             .unwrap_or_else(|| "b,a,c,d".into());
+        if seats_text.trim().is_empty() {
+            return Err(bad_input(
+                "--seats \"\": name the passengers present, e.g. b,a,c,d (11 DOF) or b (8 DOF), \
+                 or `none` for the 7-DOF model",
+            ));
+        }
         let seats = Seats::parse(&seats_text).map_err(|e| bad_input(format!("--seats: {e}")))?;
 
         let method = match (args.integrator, table.method.as_deref()) {
@@ -100,12 +112,17 @@ impl Setup {
         }
         let rtol = args.rtol.or(table.rtol).unwrap_or(1e-10);
         let atol = args.atol.or(table.atol).unwrap_or(1e-12);
-        if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {
-            return Err(bad_input(format!("--rtol {rtol}: must lie in (0, 1)")));
+        if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
+            return Err(bad_input(format!(
+                "--rtol {}: must lie in [{MIN_RTOL:e}, 1) (below {MIN_RTOL:e} the rounding \
+                 errors of 64-bit floats exceed the tolerance)",
+                num(rtol)
+            )));
         }
         if !(atol.is_finite() && atol >= 0.0) {
             return Err(bad_input(format!(
-                "--atol {atol}: must be finite and not negative"
+                "--atol {}: must be finite and not negative",
+                num(atol)
             )));
         }
         let integrator = match method {
@@ -119,14 +136,18 @@ impl Setup {
             Some(n) => n,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
+        let transient = args.transient.or(table.transient).unwrap_or(300);
+        let periods = args.periods.or(table.periods).unwrap_or(200);
+        check_window_counts(transient, periods)?;
         Ok(Setup {
             params,
             seats,
             integrator,
-            transient: args.transient.or(table.transient).unwrap_or(300),
-            periods: args.periods.or(table.periods).unwrap_or(200),
+            transient,
+            periods,
             threads,
             json: args.json,
+            yes: args.yes,
             given: Given {
                 transient: args.transient.or(table.transient).is_some(),
                 periods: args.periods.or(table.periods).is_some(),
@@ -156,6 +177,31 @@ impl Setup {
             samples_per_period,
             max_step: f64::INFINITY,
         }
+    }
+
+    /// The settings that size the work, for messages: `--transient 300 + --periods 200 at
+    /// 200 RK4 steps per period`.
+    pub fn describe_work(&self) -> String {
+        let method = match self.integrator {
+            Integrator::Rk4 { steps_per_period } => {
+                format!("{steps_per_period} RK4 steps per period")
+            }
+            Integrator::Dop853 { rtol, .. } => format!("DOP853 at --rtol {}", num(rtol)),
+        };
+        format!(
+            "--transient {} + --periods {} at {method}",
+            self.transient, self.periods
+        )
+    }
+
+    /// The work of one simulation of the window with forcing period `period` (s), holding
+    /// `samples_per_period` samples per kept period of `values` numbers each in memory
+    /// (0 for a streamed or unsampled series).
+    pub fn work(&self, period: f64, samples_per_period: u64, values: usize) -> Work {
+        let window = self.window(samples_per_period);
+        let mut work = Work::simulation(&self.integrator, &window, period);
+        work.memory_bytes = series_bytes(self.periods, samples_per_period, values);
+        work
     }
 
     /// Parameters as JSON, for manifests.

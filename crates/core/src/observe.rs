@@ -118,22 +118,83 @@ impl<X: State> GridSampler<X> {
     }
 }
 
+/// Takes the grid samples `t = (first + n) dt`, `n = next .. count`, that fall in `step`,
+/// advancing `next`; `take` receives each and may stop the integration.
+#[inline]
+fn sample_grid<X: State>(
+    (dt, first, count): (f64, u64, u64),
+    next: &mut u64,
+    step: &Step<'_, X>,
+    mut take: impl FnMut(f64, X) -> Control,
+) -> Control {
+    let tol = 1e-9 * (step.t - step.t_prev).abs().max(f64::MIN_POSITIVE);
+    let mut control = Control::Continue;
+    while *next < count {
+        let t = (first + *next) as f64 * dt;
+        if t > step.t + tol {
+            break;
+        }
+        if t >= step.t_prev - tol && take(t, step.state_at(t, tol)) == Control::Stop {
+            control = Control::Stop;
+        }
+        *next += 1;
+    }
+    control
+}
+
 impl<X: State> Observer<X> for GridSampler<X> {
     #[inline]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
-        let tol = 1e-9 * (step.t - step.t_prev).abs().max(f64::MIN_POSITIVE);
-        while self.next < self.count {
-            let t = self.time_of(self.next);
-            if t > step.t + tol {
-                break;
-            }
-            if t >= step.t_prev - tol {
-                self.times.push(t);
-                self.states.push(step.state_at(t, tol));
-            }
-            self.next += 1;
+        let grid = (self.dt, self.first, self.count);
+        let (times, states) = (&mut self.times, &mut self.states);
+        sample_grid(grid, &mut self.next, step, |t, y| {
+            times.push(t);
+            states.push(y);
+            Control::Continue
+        })
+    }
+}
+
+/// Samples the state on the same grid as [`GridSampler`] but hands each sample `(t, state)`
+/// to a callback instead of storing it, so that a long series can go straight to disk in
+/// constant memory. The callback may stop the integration (for example after a write
+/// error).
+pub struct GridStream<F> {
+    dt: f64,
+    first: u64,
+    next: u64,
+    count: u64,
+    on_sample: F,
+}
+
+impl<F> GridStream<F> {
+    /// Hand `count` samples at `t = (first + n) dt` to `on_sample`.
+    pub fn new(dt: f64, first: u64, count: u64, on_sample: F) -> Self {
+        GridStream {
+            dt,
+            first,
+            next: 0,
+            count,
+            on_sample,
         }
-        Control::Continue
+    }
+
+    /// Samples handed over so far (including those before the first step, none).
+    pub fn taken(&self) -> u64 {
+        self.next
+    }
+}
+
+impl<X: State, F: FnMut(f64, &X) -> Control> Observer<X> for GridStream<F> {
+    #[inline]
+    fn on_step(&mut self, step: &Step<'_, X>) -> Control {
+        let on_sample = &mut self.on_sample;
+        sample_grid(
+            (self.dt, self.first, self.count),
+            &mut self.next,
+            step,
+            |t, y| on_sample(t, &y),
+        )
     }
 }
 

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use crate::error::IntegrationError;
 use crate::integrate::{integrate, Integrator, StepStats, Stepper};
-use crate::observe::{Extremes, GridSampler, SkipTransient};
+use crate::observe::{Control, Extremes, GridSampler, GridStream, Observer, SkipTransient};
 use crate::system::System;
 
 /// Time window of a simulation, in units of the system's time scale `T` (the forcing
@@ -73,12 +73,92 @@ pub fn simulate_from<S: System>(
     window: &Window,
 ) -> Result<Trajectory<S::State>, IntegrationError> {
     let period = time_scale(system);
-    let start = (t0 / period).round() as u64;
-    let first = start + window.transient_periods;
-    let t_end = (first + window.kept_periods) as f64 * period;
-    let spp = window.samples_per_period;
-    if window.kept_periods == 0 && window.transient_periods == 0 {
-        return Ok(Trajectory {
+    let plan = Plan::new(period, t0, window);
+    if plan.empty {
+        return Ok(Trajectory::at_rest(period, t0, y0));
+    }
+    let mut series = GridSampler::<S::State>::new(plan.dt, plan.first_sample, plan.samples);
+    let mut trajectory = run(system, integrator, t0, y0, window, &plan, &mut series)?;
+    trajectory.times = series.times;
+    trajectory.states = series.states;
+    Ok(trajectory)
+}
+
+/// As [`simulate_from`], but each sample `(t, state)` of the kept series goes to `on_sample`
+/// as soon as it is computed instead of into [`Trajectory::times`] and
+/// [`Trajectory::states`] (which stay empty): memory does not grow with the window. The
+/// section and the extremes are recorded as usual. `on_sample` may stop the integration by
+/// returning [`Control::Stop`]; the trajectory then ends early (`t_end` is where it stopped).
+/// `on_step` sees the end time (s) of every accepted step, transient included, for progress
+/// reports.
+pub fn simulate_streaming<S: System>(
+    system: &S,
+    integrator: &Integrator,
+    t0: f64,
+    y0: S::State,
+    window: &Window,
+    on_sample: impl FnMut(f64, &S::State) -> Control,
+    on_step: impl FnMut(f64),
+) -> Result<Trajectory<S::State>, IntegrationError> {
+    let period = time_scale(system);
+    let plan = Plan::new(period, t0, window);
+    let mut on_sample = on_sample;
+    if plan.empty {
+        if window.samples_per_period > 0 {
+            on_sample(t0, &y0);
+        }
+        return Ok(Trajectory::at_rest(period, t0, y0));
+    }
+    let series = GridStream::new(plan.dt, plan.first_sample, plan.samples, on_sample);
+    let mut observed = (series, StepTimes(on_step));
+    run(system, integrator, t0, y0, window, &plan, &mut observed)
+}
+
+/// Hands the end time of every step to a callback.
+struct StepTimes<F>(F);
+
+impl<X, F: FnMut(f64)> Observer<X> for StepTimes<F> {
+    #[inline]
+    fn on_step(&mut self, step: &crate::integrate::Step<'_, X>) -> Control {
+        (self.0)(step.t);
+        Control::Continue
+    }
+}
+
+/// Times and counts of a window.
+struct Plan {
+    first: u64,
+    t_end: f64,
+    dt: f64,
+    first_sample: u64,
+    samples: u64,
+    empty: bool,
+}
+
+impl Plan {
+    fn new(period: f64, t0: f64, window: &Window) -> Plan {
+        let spp = window.samples_per_period;
+        let start = (t0 / period).round() as u64;
+        let first = start + window.transient_periods;
+        Plan {
+            first,
+            t_end: (first + window.kept_periods) as f64 * period,
+            dt: if spp > 0 { period / spp as f64 } else { period },
+            first_sample: first * spp.max(1),
+            samples: if spp > 0 {
+                window.kept_periods * spp + 1
+            } else {
+                0
+            },
+            empty: window.kept_periods == 0 && window.transient_periods == 0,
+        }
+    }
+}
+
+impl<X: Copy> Trajectory<X> {
+    /// No time elapsed: every record is the initial state.
+    fn at_rest(period: f64, t0: f64, y0: X) -> Trajectory<X> {
+        Trajectory {
             period,
             times: vec![t0],
             states: vec![y0],
@@ -89,30 +169,42 @@ pub fn simulate_from<S: System>(
             min_state: y0,
             max_state: y0,
             stats: StepStats::default(),
-        });
+        }
     }
-    let mut series = GridSampler::<S::State>::new(
-        if spp > 0 { period / spp as f64 } else { period },
-        first * spp.max(1),
-        if spp > 0 {
-            window.kept_periods * spp + 1
-        } else {
-            0
-        },
-    );
-    let mut section = GridSampler::<S::State>::new(period, first, window.kept_periods + 1);
+}
+
+/// Integrates over the window with `series` observing the kept steps alongside the section
+/// and the extremes; the returned trajectory has an empty series.
+fn run<S: System, O: Observer<S::State>>(
+    system: &S,
+    integrator: &Integrator,
+    t0: f64,
+    y0: S::State,
+    window: &Window,
+    plan: &Plan,
+    series: &mut O,
+) -> Result<Trajectory<S::State>, IntegrationError> {
+    let period = time_scale(system);
+    let mut section = GridSampler::<S::State>::new(period, plan.first, window.kept_periods + 1);
     let mut stepper = integrator.stepper(t0, y0, period, window.max_step);
     let mut extremes = SkipTransient {
-        t_start: first as f64 * period,
+        t_start: plan.first as f64 * period,
         inner: Extremes::new(),
     };
-    let mut observers = ((&mut series, &mut section), &mut extremes);
-    integrate(system, &mut stepper, t_end, &mut observers)?;
+    let mut observers = ((series, &mut section), &mut extremes);
+    integrate(system, &mut stepper, plan.t_end, &mut observers)?;
     let Extremes { min, max, .. } = extremes.inner;
+    // The nominal end unless an observer stopped the integration early.
+    let t = Stepper::<S>::t(&stepper);
+    let t_end = if t >= plan.t_end - 1e-9 * period {
+        plan.t_end
+    } else {
+        t
+    };
     Ok(Trajectory {
         period,
-        times: series.times,
-        states: series.states,
+        times: Vec::new(),
+        states: Vec::new(),
         section_times: section.times,
         section: section.states,
         t_end,

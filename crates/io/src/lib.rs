@@ -59,7 +59,7 @@ pub use crate::lock::{FolderLock, LockState, LOCK_FILE};
 pub use crate::manifest::{
     fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
 };
-pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray};
+pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray, NpyWriter};
 pub use crate::output_dir::{
     check_replaceable, remove_stale_staging, write_atomic, OutputDir, Replace,
 };

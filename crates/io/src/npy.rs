@@ -18,7 +18,7 @@
 //! The reader accepts versions 1.0, 2.0 and 3.0, C or Fortran order, and descriptors `<f8`
 //! (also written `<d`); it returns the data in C order.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{IoError, Result};
 
@@ -116,6 +116,100 @@ pub fn write_npy(path: impl AsRef<Path>, rows: usize, cols: usize, data: &[f64])
         path: path.to_path_buf(),
         source,
     })
+}
+
+/// Writes a 2-D `float64` `.npy` file row by row, in constant memory, for arrays whose row
+/// count is known only at the end.
+///
+/// The header is written first with 0 rows and rewritten in place by [`finish`](Self::finish)
+/// with the final count: NumPy's header keeps spare room for the digits of the row count, so
+/// its length does not change and the finished file is byte-identical to what
+/// [`write_npy`] (and `numpy.save`) write for the same array. A file left unfinished reads as
+/// a valid array of 0 rows.
+///
+/// ```
+/// use ridechaos_io::{read_npy, NpyWriter};
+/// # let tmp = tempfile::tempdir().unwrap();
+/// let path = tmp.path().join("a.npy");
+/// let mut w = NpyWriter::create(&path, 2)?;
+/// w.write_row(&[1.0, 2.0])?;
+/// w.write_row(&[3.0, 4.0])?;
+/// w.finish()?;
+/// assert_eq!(read_npy(&path)?.row(1), &[3.0, 4.0]);
+/// # Ok::<(), ridechaos_io::IoError>(())
+/// ```
+#[derive(Debug)]
+pub struct NpyWriter {
+    path: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+    cols: usize,
+    rows: usize,
+}
+
+impl NpyWriter {
+    /// Creates (or truncates) `path` for an array of `cols` columns.
+    pub fn create(path: impl AsRef<Path>, cols: usize) -> Result<NpyWriter> {
+        let path = path.as_ref().to_path_buf();
+        let file = std::fs::File::create(&path).map_err(|source| IoError::Write {
+            path: path.clone(),
+            source,
+        })?;
+        let mut w = NpyWriter {
+            path,
+            out: std::io::BufWriter::new(file),
+            cols,
+            rows: 0,
+        };
+        let header = npy_header(0, cols);
+        w.put(&header)?;
+        Ok(w)
+    }
+
+    fn put(&mut self, bytes: &[u8]) -> Result<()> {
+        use std::io::Write;
+        self.out.write_all(bytes).map_err(|source| IoError::Write {
+            path: self.path.clone(),
+            source,
+        })
+    }
+
+    /// Appends one row of exactly `cols` values.
+    pub fn write_row(&mut self, row: &[f64]) -> Result<()> {
+        if row.len() != self.cols {
+            return Err(IoError::ShapeMismatch {
+                path: self.path.clone(),
+                rows: 1,
+                cols: self.cols,
+                len: row.len(),
+            });
+        }
+        for x in row {
+            self.put(&x.to_le_bytes())?;
+        }
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Writes the final row count into the header and flushes the file.
+    pub fn finish(self) -> Result<()> {
+        use std::io::{Seek, SeekFrom, Write};
+        let path = self.path;
+        let err = |source| IoError::Write {
+            path: path.clone(),
+            source,
+        };
+        let mut file = self.out.into_inner().map_err(|e| err(e.into_error()))?;
+        let header = npy_header(self.rows, self.cols);
+        debug_assert_eq!(header.len(), npy_header(0, self.cols).len());
+        file.seek(SeekFrom::Start(0)).map_err(err)?;
+        file.write_all(&header).map_err(err)?;
+        file.flush().map_err(err)
+    }
 }
 
 /// Reads a 2-D `float64` `.npy` file.

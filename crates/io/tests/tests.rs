@@ -587,3 +587,29 @@ fn manifest_read_error_names_the_file() {
     let err = read_manifest(&path).unwrap_err();
     assert!(err.to_string().contains("manifest.json"), "{err}");
 }
+
+#[test]
+fn streamed_npy_is_byte_identical_to_the_whole_array() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Row counts whose digit counts differ, so that the header is rewritten with another
+    // length of digits than it started with.
+    for rows in [0usize, 1, 9, 10, 12345] {
+        let data: Vec<f64> = (0..rows * 3).map(|i| i as f64 * 0.25 - 7.0).collect();
+        let path = tmp.path().join(format!("s{rows}.npy"));
+        let mut w = ridechaos_io::NpyWriter::create(&path, 3).unwrap();
+        for row in data.chunks(3) {
+            w.write_row(row).unwrap();
+        }
+        assert_eq!(w.rows(), rows);
+        w.finish().unwrap();
+        assert_eq!(
+            fs::read(&path).unwrap(),
+            ridechaos_io::npy_bytes(rows, 3, &data)
+        );
+    }
+    let mut w = ridechaos_io::NpyWriter::create(tmp.path().join("bad.npy"), 3).unwrap();
+    assert!(matches!(
+        w.write_row(&[1.0]),
+        Err(IoError::ShapeMismatch { .. })
+    ));
+}

@@ -77,7 +77,7 @@ impl Analysis for Autocorr<'_> {
             )));
         }
         let max_lag = ((max_lag_s / dt).round() as usize).clamp(1, samples - 1);
-        let output = Output::begin(args.sim.out.as_deref(), "autocorr")?;
+        let output = Output::begin_for(&args.sim, "autocorr")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -75,7 +75,7 @@ impl Analysis for Classify<'_> {
             return Err(bad_input("--samples-per-period must be at least 2"));
         }
         let output = match &args.sim.out {
-            Some(dir) => Some(Output::begin(Some(dir), "classify")?),
+            Some(_) => Some(Output::begin_for(&args.sim, "classify")?),
             None => None,
         };
         let settings = ClassifySettings {

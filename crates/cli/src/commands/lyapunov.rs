@@ -90,7 +90,7 @@ impl Analysis for Lyapunov<'_> {
                 args.separation
             )));
         }
-        let output = Output::begin(args.sim.out.as_deref(), "lyapunov")?;
+        let output = Output::begin_for(&args.sim, "lyapunov")?;
         let settings = LyapunovSettings {
             integrator: model.setup.integrator,
             transient_periods: model.setup.transient,

@@ -66,7 +66,7 @@ impl Analysis for Modes<'_> {
             .iter()
             .map(|(name, _)| model.coord(Some(name)))
             .collect::<Result<_>>()?;
-        let output = Output::begin(args.sim.out.as_deref(), "modes")?;
+        let output = Output::begin_for(&args.sim, "modes")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -123,7 +123,7 @@ impl Analysis for Poincare<'_> {
             }
             None => None,
         };
-        let output = Output::begin(args.sim.out.as_deref(), "poincare")?;
+        let output = Output::begin_for(&args.sim, "poincare")?;
         let (section_times, section, period) = match plane {
             Some((index, level)) => hyperplane_section(&model, index, level, args.crossing.into())?,
             None => {

@@ -1,15 +1,19 @@
 //! `ridechaos simulate`: time series of every coordinate and velocity.
 
 use anyhow::Result;
-use ridechaos_core::simulation::simulate;
+use ridechaos_core::observe::Control;
+use ridechaos_core::simulation::simulate_streaming;
 use ridechaos_core::System;
+use ridechaos_io::{CsvWriter, IoError, NpyWriter};
 use serde_json::{json, Map, Value};
 
 use super::print_json;
 use clap::Args;
 
 use crate::args::SimArgs;
+use crate::limits::check_samples_per_period;
 use crate::output::Output;
+use crate::progress::Progress;
 use crate::setup::Setup;
 use crate::system::FigureArgs;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
@@ -32,6 +36,14 @@ pub struct SimulateArgs {
     pub figure: FigureArgs,
 }
 
+/// Most samples kept for the figure: longer series are thinned to the lowest and highest
+/// sample of each stretch, which draws the same envelope.
+const FIGURE_SAMPLES: u64 = 100_000;
+
+/// Bytes of one number in `timeseries.csv` (shortest round-trip digits and a comma, about
+/// 22) and `timeseries.npy` (8), for the estimate.
+const BYTES_PER_VALUE: f64 = 30.0;
+
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let setup = Setup::from_args(&args.sim)?;
     let vehicle = setup.vehicle()?;
@@ -45,18 +57,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 vehicle.coordinate_names().join(", ")
             ))
         })?;
-    let output = Output::begin(args.sim.out.as_deref(), "simulate")?;
     let samples = args.samples_per_period.unwrap_or(setup.steps_per_period());
-    if samples == 0 {
-        return Err(crate::bad_input("--samples-per-period must be at least 1"));
-    }
-    let trajectory = simulate(
-        &vehicle,
-        &setup.integrator,
-        [0.0; 22],
-        &setup.window(samples),
-    )
-    .map_err(anyhow::Error::from)?;
+    check_samples_per_period(samples, 1)?;
     let names = vehicle.state_names();
     let dim = vehicle.dim();
     let accelerations: Vec<String> = if args.accelerations {
@@ -72,22 +74,61 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .chain(names.clone())
         .chain(accelerations)
         .collect();
-    let rows: Vec<Vec<f64>> = trajectory
-        .times
-        .iter()
-        .zip(&trajectory.states)
-        .map(|(t, y)| {
-            let mut row: Vec<f64> = std::iter::once(*t)
-                .chain(y[..dim].iter().copied())
-                .collect();
+    let period = 1.0 / setup.params.freq;
+    let rows = setup.periods * samples + 1;
+    let mut work = setup.work(period, 0, 0);
+    work.output_bytes = rows as f64 * header.len() as f64 * BYTES_PER_VALUE;
+    work.check(
+        setup.yes,
+        &format!("{} and --samples-per-period {samples}", setup.describe_work()),
+    )?;
+    let output = Output::begin_for(&args.sim, "simulate")?;
+
+    let mut csv = CsvWriter::create(output.file("timeseries.csv")?, &header)?;
+    let mut npy = NpyWriter::create(output.file("timeseries.npy")?, header.len())?;
+    let mut figure = Thinned::new(rows, FIGURE_SAMPLES);
+    let mut row: Vec<f64> = Vec::with_capacity(header.len());
+    let mut failure: Option<IoError> = None;
+    let total_periods = setup.transient + setup.periods;
+    let progress = Progress::bar(total_periods, 0, "periods", setup.json);
+    let mut steps = 0u64;
+    let trajectory = simulate_streaming(
+        &vehicle,
+        &setup.integrator,
+        0.0,
+        [0.0; 22],
+        &setup.window(samples),
+        |t, y| {
+            row.clear();
+            row.push(t);
+            row.extend_from_slice(&y[..dim]);
             if args.accelerations {
-                row.extend(vehicle.accelerations(*t, y));
+                row.extend(vehicle.accelerations(t, y));
             }
-            row
-        })
-        .collect();
-    output.write_csv("timeseries.csv", &header, &rows)?;
-    output.write_npy("timeseries.npy", &rows)?;
+            figure.push(t, y[coord], y[coord + dim / 2]);
+            match csv.write_numbers(&row).and_then(|()| npy.write_row(&row)) {
+                Ok(()) => Control::Continue,
+                Err(e) => {
+                    failure = Some(e);
+                    Control::Stop
+                }
+            }
+        },
+        |t| {
+            steps += 1;
+            if steps % 1024 == 0 {
+                progress.set((t / period) as u64);
+            }
+        },
+    );
+    progress.finish();
+    figure.finish();
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
+    let trajectory = trajectory.map_err(anyhow::Error::from)?;
+    csv.finish()?;
+    npy.finish()?;
     if let Some(path) = args.figure.path(&output, "timeseries")? {
         let name = &names[coord];
         let unit = if matches!(name.as_str(), "phi" | "theta") {
@@ -95,12 +136,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         } else {
             "m"
         };
-        let x: Vec<f64> = trajectory.states.iter().map(|y| y[coord]).collect();
-        let x_dot: Vec<f64> = trajectory
-            .states
-            .iter()
-            .map(|y| y[coord + dim / 2])
-            .collect();
         let value_label = format!("{name} ({unit})");
         let rate_label = format!("{name}_dot ({unit}/s)");
         let spec = FigureSpec::new(
@@ -113,12 +148,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         let panels = [
             Panel::time_series(
                 Axes::new("time series", "t (s)", value_label.clone()),
-                &[Curve::new(name, &trajectory.times, &x)],
+                &[Curve::new(name, &figure.t, &figure.x)],
             ),
             Panel::phase_portrait(
                 Axes::new("phase portrait", value_label, rate_label),
-                &x,
-                &x_dot,
+                &figure.x,
+                &figure.x_dot,
             ),
         ];
         multi_panel(&spec, 2, &panels)?;
@@ -149,4 +184,79 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A bounded copy of the figure's coordinate `x` and its rate `x_dot` against `t`: of every
+/// stretch of `stride` samples, the lowest and the highest (in time order), so that at most
+/// about `limit` samples are kept whatever the length, and the drawn envelope is unchanged.
+struct Thinned {
+    stride: u64,
+    seen: u64,
+    low: Option<(f64, f64, f64)>,
+    high: Option<(f64, f64, f64)>,
+    t: Vec<f64>,
+    x: Vec<f64>,
+    x_dot: Vec<f64>,
+}
+
+impl Thinned {
+    /// For `total` samples, keeping about `limit`.
+    fn new(total: u64, limit: u64) -> Thinned {
+        let stride = total.div_ceil(limit.max(2) / 2).max(1);
+        let kept = (2 * total.div_ceil(stride)).min(total) as usize;
+        Thinned {
+            stride,
+            seen: 0,
+            low: None,
+            high: None,
+            t: Vec::with_capacity(kept),
+            x: Vec::with_capacity(kept),
+            x_dot: Vec::with_capacity(kept),
+        }
+    }
+
+    fn push(&mut self, t: f64, x: f64, x_dot: f64) {
+        let sample = (t, x, x_dot);
+        if self.stride == 1 {
+            self.keep(sample);
+            return;
+        }
+        if self.low.is_none_or(|l| x < l.1) {
+            self.low = Some(sample);
+        }
+        if self.high.is_none_or(|h| x > h.1) {
+            self.high = Some(sample);
+        }
+        self.seen += 1;
+        if self.seen % self.stride == 0 {
+            self.flush();
+        }
+    }
+
+    fn keep(&mut self, (t, x, x_dot): (f64, f64, f64)) {
+        self.t.push(t);
+        self.x.push(x);
+        self.x_dot.push(x_dot);
+    }
+
+    /// Keeps what the last, partial stretch holds.
+    fn finish(&mut self) {
+        self.flush();
+    }
+
+    fn flush(&mut self) {
+        let (low, high) = (self.low.take(), self.high.take());
+        match (low, high) {
+            (Some(l), Some(h)) if l.0 < h.0 => {
+                self.keep(l);
+                self.keep(h);
+            }
+            (Some(l), Some(h)) if l.0 > h.0 => {
+                self.keep(h);
+                self.keep(l);
+            }
+            (Some(l), _) => self.keep(l),
+            _ => {}
+        }
+    }
 }

@@ -95,7 +95,7 @@ impl Analysis for Spectrum<'_> {
                 "the spectrum needs at least 16 samples (have {segment}): raise --periods, --samples-per-period or --segment"
             )));
         }
-        let output = Output::begin(args.sim.out.as_deref(), "spectrum")?;
+        let output = Output::begin_for(&args.sim, "spectrum")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

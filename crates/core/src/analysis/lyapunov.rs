@@ -216,9 +216,13 @@ fn finish(method: &'static str, growth: Growth, period: f64) -> LyapunovExponent
     }
 }
 
+/// Blocks of the second half of a run behind the block estimate of an exponent: it needs
+/// at least `2 * CONVERGENCE_BLOCKS` renormalisations, and is NaN with fewer.
+pub const CONVERGENCE_BLOCKS: usize = 10;
+
 /// Block statistics of the second half of a cumulative log-growth series.
 pub fn convergence(times: &[f64], cumulative: &[f64], period: f64) -> Convergence {
-    const BLOCKS: usize = 10;
+    const BLOCKS: usize = CONVERGENCE_BLOCKS;
     let n = times.len();
     let half = n / 2;
     let mut block_estimates = Vec::new();

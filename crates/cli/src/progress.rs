@@ -1,0 +1,74 @@
+//! Progress on stderr for long work: shown only when stderr is a terminal and `--json` is not
+//! given, so that nothing but the JSON summary ever reaches stdout and logs stay clean.
+
+use std::io::IsTerminal;
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A progress bar (known total) or spinner (unknown total), or nothing when not shown.
+pub struct Progress(Option<ProgressBar>);
+
+/// Whether progress may be shown.
+fn shown(json: bool) -> bool {
+    !json && std::io::stderr().is_terminal()
+}
+
+impl Progress {
+    /// A bar of `total` units (`unit`, e.g. "periods"), `done` of them already done.
+    pub fn bar(total: u64, done: u64, unit: &str, json: bool) -> Progress {
+        if !shown(json) || total == 0 {
+            return Progress(None);
+        }
+        let bar = ProgressBar::new(total);
+        let template =
+            format!("{{bar:40}} {{pos}}/{{len}} {unit}  {{elapsed_precise}} elapsed, ETA {{eta}}");
+        let style = ProgressStyle::with_template(&template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
+        bar.set_style(style);
+        bar.set_position(done);
+        bar.reset_eta();
+        Progress(Some(bar))
+    }
+
+    /// A spinner with `message` and the elapsed time, for work of unknown length.
+    pub fn spinner(message: &str, json: bool) -> Progress {
+        if !shown(json) {
+            return Progress(None);
+        }
+        let bar = ProgressBar::new_spinner();
+        let style = ProgressStyle::with_template("{spinner} {msg}  {elapsed_precise} elapsed")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner());
+        bar.set_style(style);
+        bar.set_message(message.to_string());
+        bar.enable_steady_tick(Duration::from_millis(200));
+        Progress(Some(bar))
+    }
+
+    /// Sets the units done.
+    pub fn set(&self, done: u64) {
+        if let Some(bar) = &self.0 {
+            bar.set_position(done);
+        }
+    }
+
+    /// One more unit done.
+    pub fn inc(&self) {
+        if let Some(bar) = &self.0 {
+            bar.inc(1);
+        }
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        if let Some(bar) = &self.0 {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.finish();
+    }
+}
