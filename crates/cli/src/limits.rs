@@ -14,6 +14,28 @@ use ridechaos_core::integrate::Integrator;
 use ridechaos_core::simulation::Window;
 
 use crate::bad_input;
+use crate::setup::Setup;
+
+/// Refuses (unless `--yes`) one simulation of `setup`'s window with forcing period `period`
+/// (s) holding `samples_per_period` samples of `values` numbers per kept period in memory,
+/// its steps multiplied by `cost` (1 for the state alone, more with tangent vectors).
+pub fn check_series_work(
+    setup: &Setup,
+    period: f64,
+    samples_per_period: u64,
+    values: usize,
+    cost: f64,
+    what: &str,
+) -> Result<()> {
+    let mut work = setup.work(period, samples_per_period, values);
+    work.steps *= cost;
+    let settings = if what.is_empty() {
+        setup.describe_work()
+    } else {
+        format!("{} and {what}", setup.describe_work())
+    };
+    work.check(setup.yes, &settings)
+}
 
 /// Most forcing periods (transient plus kept) of one simulation: every time and sample index
 /// then stays exact in `f64` and far from `u64` overflow.
@@ -225,15 +247,6 @@ impl Work {
         Work {
             steps: periods * steps_per_period(integrator, period, window.max_step),
             ..Work::default()
-        }
-    }
-
-    /// The sum of two estimates.
-    pub fn plus(self, other: Work) -> Work {
-        Work {
-            steps: self.steps + other.steps,
-            output_bytes: self.output_bytes + other.output_bytes,
-            memory_bytes: self.memory_bytes + other.memory_bytes,
         }
     }
 

@@ -131,14 +131,6 @@ impl Output {
         Ok(())
     }
 
-    /// Write a 2-D `.npy` array.
-    pub fn write_npy(&self, name: &str, rows: &[Vec<f64>]) -> Result<()> {
-        let cols = rows.first().map_or(0, Vec::len);
-        let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-        ridechaos_io::write_npy(self.file(name)?, rows.len(), cols, &flat)?;
-        Ok(())
-    }
-
     /// Seconds since the folder was staged.
     pub fn elapsed_s(&self) -> f64 {
         self.started.elapsed().as_secs_f64()

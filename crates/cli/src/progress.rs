@@ -52,13 +52,6 @@ impl Progress {
         }
     }
 
-    /// One more unit done.
-    pub fn inc(&self) {
-        if let Some(bar) = &self.0 {
-            bar.inc(1);
-        }
-    }
-
     /// Removes the bar.
     pub fn finish(&self) {
         if let Some(bar) = &self.0 {

@@ -11,6 +11,7 @@ use serde_json::json;
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use crate::output::Output;
 use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
 
@@ -57,9 +58,16 @@ impl Analysis for Autocorr<'_> {
         let args = self.0;
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
-        if spp == 0 {
-            return Err(bad_input("--samples-per-period must be at least 1"));
-        }
+        check_samples_per_period(spp, 1)?;
+        check_kept(model.setup.periods, &[Need::one_period("an autocorrelation")])?;
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            1.0,
+            &format!("--samples-per-period {spp}"),
+        )?;
         if !(args.threshold > 0.0 && args.threshold < 1.0) {
             return Err(bad_input(format!(
                 "--threshold {}: must lie in (0, 1)",

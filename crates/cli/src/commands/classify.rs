@@ -15,8 +15,9 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
-use crate::bad_input;
+use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use crate::output::Output;
+use crate::progress::Progress;
 use crate::system::{with_system, Analysis, FigureArgs, Model, Rate, SystemArgs};
 
 /// Options of `classify`.
@@ -71,9 +72,32 @@ impl Analysis for Classify<'_> {
         let started = Instant::now();
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
-        if spp < 2 {
-            return Err(bad_input("--samples-per-period must be at least 2"));
-        }
+        check_samples_per_period(spp, 2)?;
+        // The exponent decides between quasi-periodic and chaotic when computed; without
+        // it, the 0-1 test must be able to run.
+        let needs = if args.no_lyapunov {
+            vec![Need::classifier_periods(), Need::zero_one_test()]
+        } else {
+            vec![Need::classifier_periods(), Need::lyapunov_blocks(1)]
+        };
+        check_kept(model.setup.periods, &needs)?;
+        // The exponent integrates the kept window again with a tangent vector (about three
+        // times the cost of a step of the state alone).
+        let kept_share = model.setup.periods as f64
+            / (model.setup.transient as f64 + model.setup.periods as f64).max(1.0);
+        let cost = if args.no_lyapunov {
+            1.0
+        } else {
+            1.0 + 3.0 * kept_share
+        };
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            cost,
+            &format!("--samples-per-period {spp}"),
+        )?;
         let output = match &args.sim.out {
             Some(_) => Some(Output::begin_for(&args.sim, "classify")?),
             None => None,
@@ -91,6 +115,19 @@ impl Analysis for Classify<'_> {
             spectrum: true,
         };
         let window = model.window(spp);
+        let progress = Progress::spinner(
+            &format!(
+                "classifying: {} + {} periods{}",
+                model.setup.transient,
+                model.setup.periods,
+                if args.no_lyapunov {
+                    ""
+                } else {
+                    ", then the exponent"
+                }
+            ),
+            model.setup.json,
+        );
         let trajectory = simulate(&model.system, &model.setup.integrator, model.y0, &window);
         let classification = match &trajectory {
             Ok(tr) => classify_trajectory(
@@ -103,6 +140,7 @@ impl Analysis for Classify<'_> {
             ),
             Err(e) => Classification::diverged(e),
         };
+        progress.finish();
         let mut summary = serde_json::to_value(&classification)?;
 
         let mut path = None;

@@ -12,7 +12,9 @@ use serde_json::json;
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::limits::{check_kept, check_series_work, Need};
 use crate::output::Output;
+use crate::progress::Progress;
 use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
 
 /// Options of `lyapunov`.
@@ -78,19 +80,32 @@ impl Analysis for Lyapunov<'_> {
         if args.renormalise_every == 0 {
             return Err(bad_input("--renormalise-every must be at least 1"));
         }
-        if model.setup.periods < args.renormalise_every {
-            return Err(bad_input(format!(
-                "--periods {} is shorter than one renormalisation interval (--renormalise-every {})",
-                model.setup.periods, args.renormalise_every
-            )));
-        }
+        check_kept(
+            model.setup.periods,
+            &[Need::lyapunov_blocks(args.renormalise_every)],
+        )?;
         if args.check && !(args.separation.is_finite() && args.separation > 0.0) {
             return Err(bad_input(format!(
                 "--separation {}: must be positive",
                 args.separation
             )));
         }
+        // Each tangent vector costs about two steps of the state; --check integrates a
+        // second trajectory.
+        let vectors = args.spectrum.unwrap_or(1) as f64;
+        let cost = 1.0 + 2.0 * vectors + if args.check { 1.0 } else { 0.0 };
+        check_series_work(&model.setup, model.period(), 0, 0, cost, "")?;
         let output = Output::begin_for(&args.sim, "lyapunov")?;
+        let progress = Progress::spinner(
+            &format!(
+                "integrating {} + {} periods with {} tangent vector{}",
+                model.setup.transient,
+                model.setup.periods,
+                args.spectrum.unwrap_or(1),
+                if args.spectrum.unwrap_or(1) > 1 { "s" } else { "" }
+            ),
+            model.setup.json,
+        );
         let settings = LyapunovSettings {
             integrator: model.setup.integrator,
             transient_periods: model.setup.transient,
@@ -114,6 +129,7 @@ impl Analysis for Lyapunov<'_> {
             None
         };
 
+        progress.finish();
         let mut header = vec!["t".to_string(), "mle_per_s".to_string()];
         if let Some(k) = args.spectrum {
             header.extend((1..=k).map(|i| format!("lambda_{i}")));

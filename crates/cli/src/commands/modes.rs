@@ -11,6 +11,7 @@ use serde_json::{json, Map, Value};
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use crate::output::Output;
 use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs, SystemName};
 
@@ -59,9 +60,16 @@ impl Analysis for Modes<'_> {
     ) -> Result<()> {
         let args = self.0;
         let spp = args.samples_per_period;
-        if spp == 0 {
-            return Err(bad_input("--samples-per-period must be at least 1"));
-        }
+        check_samples_per_period(spp, 1)?;
+        check_kept(model.setup.periods, &[Need::one_period("the modes")])?;
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            1.0,
+            &format!("--samples-per-period {spp}"),
+        )?;
         let indices: Vec<usize> = MODES
             .iter()
             .map(|(name, _)| model.coord(Some(name)))

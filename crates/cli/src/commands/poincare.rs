@@ -12,6 +12,7 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::limits::{check_kept, check_series_work, Need};
 use crate::output::Output;
 use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
 
@@ -123,6 +124,8 @@ impl Analysis for Poincare<'_> {
             }
             None => None,
         };
+        check_kept(model.setup.periods, &[Need::one_period("a Poincare section")])?;
+        check_series_work(&model.setup, model.period(), 1, N, 1.0, "")?;
         let output = Output::begin_for(&args.sim, "poincare")?;
         let (section_times, section, period) = match plane {
             Some((index, level)) => hyperplane_section(&model, index, level, args.crossing.into())?,

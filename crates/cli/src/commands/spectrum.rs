@@ -13,6 +13,7 @@ use serde_json::json;
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use crate::output::Output;
 use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
 
@@ -77,9 +78,16 @@ impl Analysis for Spectrum<'_> {
         let args = self.0;
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
-        if spp < 2 {
-            return Err(bad_input("--samples-per-period must be at least 2"));
-        }
+        check_samples_per_period(spp, 2)?;
+        check_kept(model.setup.periods, &[Need::one_period("a spectrum")])?;
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            1.0,
+            &format!("--samples-per-period {spp}"),
+        )?;
         if let Some(hz) = args.figure_max_hz {
             if !(hz.is_finite() && hz > 0.0) {
                 return Err(bad_input(format!("--figure-max-hz {hz}: must be positive")));
