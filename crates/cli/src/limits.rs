@@ -15,6 +15,81 @@ use ridechaos_core::simulation::Window;
 
 use crate::bad_input;
 use crate::setup::Setup;
+use crate::sweeping::PointSettings;
+
+/// Kept periods a sweep needs for its verdicts: a kept window for period detection, and the
+/// block estimate with `--lyapunov`.
+pub fn sweep_needs(lyapunov: bool) -> Vec<Need> {
+    let mut needs = vec![Need::one_period("the verdict of each point")];
+    if lyapunov {
+        needs.push(Need::lyapunov_blocks(1));
+    }
+    needs
+}
+
+/// Refuses (unless `--yes`) a sweep of `points` points whose forcing periods range over
+/// `periods_s` (s; the extremes are enough), recording `values_per_period` numbers per kept
+/// period and point; also refuses windows that the minimum lengths in seconds of
+/// `settings` stretch past [`MAX_PERIODS`].
+pub fn check_sweep_work(
+    setup: &Setup,
+    settings: &PointSettings,
+    periods_s: &[f64],
+    points: usize,
+    values_per_period: usize,
+) -> Result<()> {
+    check_kept(setup.periods, &sweep_needs(settings.lyapunov))?;
+    let mut per_point = Work::default();
+    for &period in periods_s {
+        if !(period.is_finite() && period > 0.0) {
+            continue;
+        }
+        let window = settings.window(period);
+        let total = window.transient_periods as f64 + window.kept_periods as f64;
+        if total > MAX_PERIODS as f64 {
+            return Err(bad_input(format!(
+                "--min-transient-s {} / --min-window-s {}: at a forcing period of {} s they ask for {} periods per point, more than the limit of {}",
+                num(settings.min_transient_s),
+                num(settings.min_window_s),
+                num(period),
+                num(total),
+                num(MAX_PERIODS as f64)
+            )));
+        }
+        let mut work = Work::simulation(&settings.integrator, &window, period);
+        if settings.lyapunov {
+            work.steps += 3.0 * window.kept_periods as f64
+                * steps_per_period(&settings.integrator, period, window.max_step);
+        }
+        work.output_bytes =
+            (window.kept_periods as f64 * values_per_period as f64 + 1.0) * BYTES_PER_ROW;
+        per_point.steps = per_point.steps.max(work.steps);
+        per_point.output_bytes = per_point.output_bytes.max(work.output_bytes);
+    }
+    let n = points as f64;
+    let work = Work {
+        steps: per_point.steps * n,
+        output_bytes: per_point.output_bytes * n,
+        // The figure is drawn from the finished files, read back whole.
+        memory_bytes: 2.0 * per_point.output_bytes * n,
+    };
+    let max_step = if settings.max_step.is_finite() {
+        format!(" with --max-step {}", num(settings.max_step))
+    } else {
+        String::new()
+    };
+    work.check(
+        setup.yes,
+        &format!(
+            "{points} point{}, each {}{max_step}",
+            if points == 1 { "" } else { "s" },
+            setup.describe_work()
+        ),
+    )
+}
+
+/// Bytes of one row of a sweep's files (parameter, coordinate name, value).
+const BYTES_PER_ROW: f64 = 40.0;
 
 /// Refuses (unless `--yes`) one simulation of `setup`'s window with forcing period `period`
 /// (s) holding `samples_per_period` samples of `values` numbers per kept period in memory,
@@ -200,8 +275,12 @@ pub fn check_kept(periods: u64, needs: &[Need]) -> Result<()> {
         None => Ok(()),
         Some(n) => Err(bad_input(format!(
             "--periods {periods}: too few kept periods for {} (it needs {}: at least {} kept \
-             periods); use --periods {} or more",
-            n.analysis, n.because, n.kept_periods, n.kept_periods
+             period{}); use --periods {} or more",
+            n.analysis,
+            n.because,
+            n.kept_periods,
+            if n.kept_periods == 1 { "" } else { "s" },
+            n.kept_periods
         ))),
     }
 }

@@ -10,13 +10,14 @@ use std::path::Path;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use ridechaos_core::sweep::{GridOptions, Parallelism, Point, Sweep, SweepMode};
-use ridechaos_models::vehicle::STATE_LEN;
+use ridechaos_models::vehicle::{Params, STATE_LEN};
 use ridechaos_plot::{Colormap, DensityPanel, FigureSpec};
 use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::limits::check_sweep_work;
 use crate::setup::Setup;
 use crate::sweeping::{
     build_grid, check_param, check_points, identity_coords, optional_column, param_label,
@@ -91,6 +92,8 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         .map_err(|e| bad_input(e.to_string()))?;
     let max_step = args.sweep.max_step(f64::INFINITY)?;
     let settings = PointSettings::new(&setup, max_step, args.sweep.lyapunov, 0.0, 0.0);
+    let periods_s = forcing_periods(&setup.params, &[(&args.param, grid.from()), (&args.param, grid.last())]);
+    check_sweep_work(&setup, &settings, &periods_s, sweep.total(), coords.len())?;
     let identity = json!({
         "command": "bifurcation",
         "param": args.param,
@@ -170,6 +173,21 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The forcing period (s) with each assignment of `values` set on `base` (for estimates: the
+/// extremes of a grid).
+pub fn forcing_periods(base: &Params, values: &[(&str, f64)]) -> Vec<f64> {
+    values
+        .iter()
+        .map(|&(name, value)| {
+            let mut p = *base;
+            match p.set(name, value) {
+                Ok(()) => 1.0 / p.freq,
+                Err(_) => 1.0 / base.freq,
+            }
+        })
+        .collect()
 }
 
 /// The rows of one point: its samples, then its verdict.

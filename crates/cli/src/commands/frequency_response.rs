@@ -23,6 +23,7 @@ use serde_json::{json, Value};
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::limits::check_sweep_work;
 use crate::setup::Setup;
 use crate::sweeping::{
     build_grid, check_points, config_sets, identity_coords, optional_column, parse_coords,
@@ -165,6 +166,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         Sweeps::Down => vec![Direction::Down],
         Sweeps::Both => vec![Direction::Up, Direction::Down],
     };
+    let total_points = grid.len() * directions.len();
     let sweeps = directions
         .iter()
         .map(|&d| {
@@ -181,6 +183,13 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         args.min_transient_s,
         args.min_window_s,
     );
+    check_sweep_work(
+        &setup,
+        &settings,
+        &[1.0 / grid.from(), 1.0 / grid.last()],
+        total_points,
+        0,
+    )?;
     let identity = json!({
         "command": "frequency-response",
         "param": "freq",

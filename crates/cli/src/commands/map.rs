@@ -18,6 +18,8 @@ use serde_json::{json, Value};
 use super::print_json;
 use crate::args::SimArgs;
 use crate::bad_input;
+use crate::commands::bifurcation::forcing_periods;
+use crate::limits::check_sweep_work;
 use crate::setup::Setup;
 use crate::sweeping::{
     build_grid, check_param, check_points, identity_coords, optional_column, param_label,
@@ -125,6 +127,16 @@ pub fn run(args: &MapArgs) -> Result<()> {
         .with_shard(shard);
     let max_step = args.sweep.max_step(f64::INFINITY)?;
     let settings = PointSettings::new(&setup, max_step, args.sweep.lyapunov, 0.0, 0.0);
+    let periods_s = forcing_periods(
+        &setup.params,
+        &[
+            (&args.param, rows.from()),
+            (&args.param, rows.last()),
+            (&args.param2, cols.from()),
+            (&args.param2, cols.last()),
+        ],
+    );
+    check_sweep_work(&setup, &settings, &periods_s, grid.len(), 0)?;
     let names: Vec<String> = coords.iter().map(|c| c.name.clone()).collect();
     let identity = json!({
         "command": "map",

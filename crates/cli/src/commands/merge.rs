@@ -12,24 +12,33 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use ridechaos_core::sweep::{merge, Direction, Indexed};
-use ridechaos_io::{read_manifest, Manifest, OutputDir};
+use ridechaos_io::{read_manifest, Manifest, OutputDir, Replace};
 use serde_json::{json, Value};
 
 use super::print_json;
 use crate::bad_input;
+use crate::output::{out_error, remove_stale};
 use crate::sweeping::{write_manifest, ManifestInfo};
 
 /// Options of `merge`.
 #[derive(Debug, Args)]
 pub struct MergeArgs {
-    /// Folder for the merged result (created whole or not at all).
-    #[arg(long, value_name = "DIR")]
+    /// Folder for the merged result (created whole or not at all); never one of the shard
+    /// folders nor a folder holding one.
+    #[arg(long, value_name = "DIR", value_parser = clap::value_parser!(PathBuf))]
     pub out: PathBuf,
+    /// Replace --out even when it is a folder of other files (not a ridechaos output).
+    #[arg(long)]
+    pub force: bool,
     /// Print a JSON summary on stdout (and nothing else there).
     #[arg(long)]
     pub json: bool,
     /// The finished shard folders (`--out` of each `--shard i/n` run), in any order.
-    #[arg(value_name = "SHARD_DIR", required = true)]
+    #[arg(
+        value_name = "SHARD_DIR",
+        required = true,
+        value_parser = clap::value_parser!(PathBuf)
+    )]
     pub shards: Vec<PathBuf>,
 }
 
@@ -123,8 +132,36 @@ fn count_of(sweep: &Value, key: &str) -> usize {
     sweep[key]["count"].as_u64().unwrap_or(0) as usize
 }
 
+/// Refuses an `--out` that is one of the shard folders or holds one: replacing it would
+/// delete the very data being merged.
+fn check_out_is_not_an_input(out: &Path, shards: &[PathBuf]) -> Result<()> {
+    let Ok(out_real) = out.canonicalize() else {
+        // Nothing there yet, so it holds no shard.
+        return Ok(());
+    };
+    for shard in shards {
+        let Ok(shard_real) = shard.canonicalize() else {
+            continue;
+        };
+        if shard_real.starts_with(&out_real) {
+            let how = if shard_real == out_real {
+                "is also one of the shard folders to merge"
+            } else {
+                "holds the shard folder"
+            };
+            return Err(bad_input(format!(
+                "--out {} {how} {}: the merge would replace its own input; choose another --out",
+                out.display(),
+                shard.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 pub fn run(args: &MergeArgs) -> Result<()> {
     let started = Instant::now();
+    check_out_is_not_an_input(&args.out, &args.shards)?;
     let shards = args
         .shards
         .iter()
@@ -237,8 +274,13 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         ))
     })?;
 
-    let dir = OutputDir::create(&args.out)
-        .map_err(|e| bad_input(format!("--out {}: {e}", args.out.display())))?;
+    let replace = if args.force {
+        Replace::Anything
+    } else {
+        Replace::OutputOnly
+    };
+    remove_stale(&args.out);
+    let dir = OutputDir::create_with(&args.out, replace).map_err(|e| out_error(&args.out, &e))?;
     for (k, name) in files.iter().enumerate() {
         let mut text = headers[k].clone().unwrap_or_default();
         text.push('\n');
@@ -265,7 +307,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     };
     let elapsed = started.elapsed().as_secs_f64();
     write_manifest(dir.path(), info, elapsed)?;
-    let out = dir.commit()?;
+    let out = dir.commit().map_err(|e| out_error(&args.out, &e))?;
     if args.json {
         let mut value = json!({
             "shards": shards.len(),

@@ -58,7 +58,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             ))
         })?;
     let samples = args.samples_per_period.unwrap_or(setup.steps_per_period());
-    check_samples_per_period(samples, 1)?;
     let names = vehicle.state_names();
     let dim = vehicle.dim();
     let accelerations: Vec<String> = if args.accelerations {
@@ -75,13 +74,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .chain(accelerations)
         .collect();
     let period = 1.0 / setup.params.freq;
-    let rows = setup.periods * samples + 1;
     let mut work = setup.work(period, 0, 0);
-    work.output_bytes = rows as f64 * header.len() as f64 * BYTES_PER_VALUE;
+    work.output_bytes =
+        (setup.periods as f64 * samples as f64 + 1.0) * header.len() as f64 * BYTES_PER_VALUE;
     work.check(
         setup.yes,
         &format!("{} and --samples-per-period {samples}", setup.describe_work()),
     )?;
+    check_samples_per_period(samples, 1)?;
+    // Within the limits on periods and samples per period: no overflow.
+    let rows = setup.periods * samples + 1;
     let output = Output::begin_for(&args.sim, "simulate")?;
 
     let mut csv = CsvWriter::create(output.file("timeseries.csv")?, &header)?;
