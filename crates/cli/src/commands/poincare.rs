@@ -139,6 +139,17 @@ impl Analysis for Poincare<'_> {
                 (t.section_times, t.section, t.period)
             }
         };
+        if let (Some((index, level)), true) = (plane, section.is_empty()) {
+            return Err(crate::bad_input(format!(
+                "--plane {}={}: the motion never crossed this plane ({} crossings) in the \
+                 {} kept periods; choose a level inside the range of {}, or raise --periods",
+                model.names[index],
+                crate::limits::num(level),
+                format!("{:?}", args.crossing).to_lowercase(),
+                model.setup.periods,
+                model.names[index]
+            )));
+        }
         let dim = model.dim();
         let header: Vec<String> = ["n", "t"]
             .iter()

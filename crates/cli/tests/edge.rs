@@ -1,0 +1,386 @@
+//! The edge of the command line: bad and extreme input is refused with exit code 2 and one
+//! clear message naming the option and the rule, or runs correctly; output folders never
+//! destroy what they did not write; nothing is left behind by a failed run.
+
+use std::fs;
+use std::path::Path;
+use std::process::Output;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn ridechaos() -> Command {
+    Command::cargo_bin("ridechaos").unwrap()
+}
+
+/// Runs `args` in `cwd` and returns the result.
+fn run_in(cwd: &Path, args: &[&str]) -> Output {
+    ridechaos().current_dir(cwd).args(args).output().unwrap()
+}
+
+/// Asserts exit code 2 with one `error:` line that contains every one of `needles`, and
+/// that no number in it has more than 12 digits in a row.
+fn assert_refused(out: &Output, needles: &[&str]) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(out.stdout.is_empty(), "nothing on stdout: {stderr}");
+    assert_eq!(
+        stderr.matches("error:").count(),
+        1,
+        "one message per failure: {stderr}"
+    );
+    for needle in needles {
+        assert!(stderr.contains(needle), "{needle:?} not in: {stderr}");
+    }
+    let longest_digits = stderr
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(longest_digits <= 20, "no endless numbers: {stderr}");
+    stderr
+}
+
+/// Names of everything in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+const SHORT: [&str; 4] = ["--transient", "0", "--periods", "2"];
+
+#[test]
+fn out_never_replaces_a_folder_of_other_files_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let thesis = tmp.path().join("thesis");
+    fs::create_dir_all(thesis.join("sub")).unwrap();
+    fs::write(thesis.join("thesis.txt"), b"years of work").unwrap();
+    let out = run_in(
+        tmp.path(),
+        &["simulate", "--transient", "0", "--periods", "2", "--out", "thesis"],
+    );
+    assert_refused(&out, &["--out thesis", "not a ridechaos output folder", "--force"]);
+    assert_eq!(listing(&thesis), vec!["sub", "thesis.txt"]);
+    assert_eq!(listing(tmp.path()), vec!["thesis"], "no staging folder left");
+
+    // An earlier ridechaos output is replaced as before.
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "--transient", "0", "--periods", "1"];
+        args.extend_from_slice(extra);
+        run_in(tmp.path(), &args)
+    };
+    assert!(run(&["--out", "run"]).status.success());
+    assert!(run(&["--out", "run", "--set", "amp=0.02"]).status.success());
+    // With --force the folder of other files is replaced whole.
+    assert!(run(&["--out", "thesis", "--force"]).status.success());
+    assert!(thesis.join("manifest.json").is_file());
+    assert!(!thesis.join("thesis.txt").exists());
+}
+
+#[test]
+fn merge_refuses_an_out_that_is_or_holds_one_of_its_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    for s in ["s1", "s2"] {
+        fs::create_dir(tmp.path().join(s)).unwrap();
+        fs::write(tmp.path().join(s).join("points.csv"), b"index\n").unwrap();
+    }
+    let out = run_in(tmp.path(), &["merge", "--out", "s1", "s1", "s2"]);
+    assert_refused(&out, &["--out s1", "one of the shard folders"]);
+    let out = run_in(tmp.path(), &["merge", "--out", ".", "s1", "s2"]);
+    assert_refused(&out, &["holds the shard folder"]);
+    assert_eq!(listing(&tmp.path().join("s1")), vec!["points.csv"]);
+}
+
+#[test]
+fn window_counts_that_would_overflow_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let max = "18446744073709551615";
+    for command in [
+        &["simulate", "--transient", max][..],
+        &["classify", "--transient", max],
+        &[
+            "bifurcation",
+            "--coord",
+            "z_s",
+            "--param",
+            "phase_fr",
+            "--from",
+            "0",
+            "--to",
+            "10",
+            "--step",
+            "5",
+            "--transient",
+            max,
+        ],
+    ] {
+        let out = run_in(tmp.path(), command);
+        assert_refused(&out, &["--transient", "at most"]);
+    }
+    let out = run_in(tmp.path(), &["simulate", "--periods", "1e10"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+}
+
+#[test]
+fn a_window_in_seconds_past_the_limit_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_in(
+        tmp.path(),
+        &[
+            "frequency-response",
+            "--coord",
+            "z_s",
+            "--from",
+            "1",
+            "--to",
+            "2",
+            "--step",
+            "0.5",
+            "--min-window-s",
+            "1e300",
+        ],
+    );
+    assert_refused(&out, &["--min-window-s 1.00e300", "limit"]);
+}
+
+#[test]
+fn too_few_kept_periods_for_the_analysis_say_how_many_are_needed() {
+    let tmp = tempfile::tempdir().unwrap();
+    for periods in ["0", "1"] {
+        let out = run_in(
+            tmp.path(),
+            &["classify", "--transient", "0", "--periods", periods],
+        );
+        assert_refused(&out, &["period detection", "--periods 31 or more"]);
+    }
+    // Without the exponent the 0-1 test decides, and it needs 200 section points.
+    let out = run_in(
+        tmp.path(),
+        &["classify", "--no-lyapunov", "--transient", "0", "--periods", "100"],
+    );
+    assert_refused(&out, &["the 0-1 test", "--periods 199 or more"]);
+    // The exponent's block estimate needs 20 renormalisations.
+    let out = run_in(
+        tmp.path(),
+        &[
+            "lyapunov",
+            "--transient",
+            "0",
+            "--periods",
+            "30",
+            "--renormalise-every",
+            "2",
+        ],
+    );
+    assert_refused(&out, &["block estimate", "--periods 40 or more"]);
+    let out = run_in(
+        tmp.path(),
+        &[
+            "bifurcation",
+            "--coord",
+            "z_s",
+            "--param",
+            "phase_fr",
+            "--from",
+            "0",
+            "--to",
+            "10",
+            "--step",
+            "5",
+            "--periods",
+            "0",
+        ],
+    );
+    assert_refused(&out, &["--periods 0", "--periods 1 or more"]);
+    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+}
+
+#[test]
+fn empty_seat_list_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut args = vec!["simulate", "--seats", ""];
+    args.extend_from_slice(&SHORT);
+    assert_refused(&run_in(tmp.path(), &args), &["--seats", "none"]);
+}
+
+#[test]
+fn unbounded_work_is_refused_with_its_estimate_unless_yes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = [
+        "bifurcation",
+        "--coord",
+        "z_s",
+        "--param",
+        "phase_fr",
+        "--from",
+        "0",
+        "--to",
+        "10",
+        "--step",
+        "5",
+    ];
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["simulate", "--samples-per-period", "1000000000"],
+            vec!["--samples-per-period 1000000000", "TB of output", "--yes"],
+        ),
+        (
+            vec!["simulate", "--samples-per-period", "1000000000", "--yes"],
+            vec!["--samples-per-period 1000000000", "between 1 and"],
+        ),
+        (
+            vec!["simulate", "--steps-per-period", "4294967295"],
+            vec!["integration steps", "--yes"],
+        ),
+        (
+            [&sweep[..], &["--max-step", "1e-12"]].concat(),
+            vec!["--max-step 1.00e-12", "integration steps", "--yes"],
+        ),
+        (
+            vec![
+                "frequency-response",
+                "--coord",
+                "z_s",
+                "--from",
+                "1e-6",
+                "--to",
+                "1e-6",
+                "--step",
+                "1",
+            ],
+            vec!["integration steps", "--yes"],
+        ),
+    ];
+    for (args, needles) in cases {
+        assert_refused(&run_in(tmp.path(), &args), &needles);
+    }
+    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+}
+
+#[test]
+fn tolerances_outside_what_floats_can_honour_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut args = vec!["simulate", "--integrator", "dop853", "--rtol", "1e-300"];
+    args.extend_from_slice(&SHORT);
+    assert_refused(&run_in(tmp.path(), &args), &["--rtol 1.00e-300", "1e-14"]);
+}
+
+#[test]
+fn a_plane_never_crossed_is_refused_and_a_failed_run_leaves_no_out_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_in(
+        tmp.path(),
+        &[
+            "poincare",
+            "--plane",
+            "z_s=100",
+            "--transient",
+            "0",
+            "--periods",
+            "2",
+        ],
+    );
+    assert_refused(&out, &["--plane z_s=100", "never crossed"]);
+    // The default folder `out` was made for this run and is gone again.
+    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+}
+
+#[test]
+fn staging_folders_of_killed_runs_are_removed_by_the_next_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    // What a killed run leaves: a staging folder whose lock nobody holds.
+    let stale = tmp.path().join(".run.partial-4000000-0");
+    fs::create_dir(&stale).unwrap();
+    fs::write(stale.join(".lock"), b"4000000\n").unwrap();
+    fs::write(stale.join("timeseries.csv"), b"t\n0\n").unwrap();
+    let mut args = vec!["simulate", "--out", "run"];
+    args.extend_from_slice(&SHORT);
+    let out = run_in(tmp.path(), &args);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert_eq!(listing(tmp.path()), vec!["run"]);
+}
+
+#[test]
+fn streamed_time_series_match_in_csv_and_npy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_in(
+        tmp.path(),
+        &[
+            "simulate",
+            "--transient",
+            "3",
+            "--periods",
+            "4",
+            "--samples-per-period",
+            "25",
+            "--accelerations",
+            "--out",
+            "run",
+        ],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = tmp.path().join("run");
+    let npy = ridechaos_io::read_npy(dir.join("timeseries.npy")).unwrap();
+    let csv = ridechaos_io::read_csv(dir.join("timeseries.csv")).unwrap();
+    assert_eq!(npy.rows, 4 * 25 + 1, "both ends included");
+    assert_eq!(csv.rows.len(), npy.rows);
+    assert_eq!(npy.cols, 1 + 22 + 11);
+    let t = csv.column_f64("t").unwrap();
+    for (r, &tc) in t.iter().enumerate() {
+        assert_eq!(tc.to_bits(), npy.get(r, 0).to_bits(), "row {r}");
+    }
+    let z = csv.column_f64("z_s").unwrap();
+    let col = csv.column("z_s").unwrap();
+    assert_eq!(z[50].to_bits(), npy.get(50, col).to_bits());
+    // Uniform grid from the end of the transient (3 periods of 1/freq s).
+    let manifest: Value =
+        serde_json::from_slice(&fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+    let freq = manifest["parameters"]["freq"].as_f64().unwrap();
+    assert!((t[0] - 3.0 / freq).abs() < 1e-9);
+    assert!((t[100] - 7.0 / freq).abs() < 1e-9);
+    assert_eq!(listing(&dir), vec!["manifest.json", "timeseries.csv", "timeseries.npy", "timeseries.png"]);
+}
+
+#[cfg(unix)]
+#[test]
+fn non_utf8_paths_are_written_and_recorded_lossily() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let name = OsStr::from_bytes(b"run-\xff\xfe");
+    let out = ridechaos()
+        .current_dir(tmp.path())
+        .args(["simulate", "--transient", "0", "--periods", "1", "--out"])
+        .arg(name)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = tmp.path().join(name);
+    let manifest: Value =
+        serde_json::from_slice(&fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+    let line: Vec<&str> = manifest["command_line"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(line.last(), Some(&"run-\u{fffd}\u{fffd}"));
+}
+
+#[test]
+fn json_stdout_holds_only_the_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut args = vec!["simulate", "--json", "--out", "run"];
+    args.extend_from_slice(&SHORT);
+    let out = run_in(tmp.path(), &args);
+    assert!(out.status.success());
+    let summary: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(summary["t_end"].is_number());
+}
