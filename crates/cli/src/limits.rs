@@ -58,7 +58,8 @@ pub fn check_sweep_work(
         }
         let mut work = Work::simulation(&settings.integrator, &window, period);
         if settings.lyapunov {
-            work.steps += 3.0 * window.kept_periods as f64
+            work.steps += 3.0
+                * window.kept_periods as f64
                 * steps_per_period(&settings.integrator, period, window.max_step);
         }
         work.output_bytes =
@@ -395,7 +396,10 @@ mod tests {
             steps: f64::NAN,
             ..Work::default()
         };
-        assert!(nan.check(false, "").is_err(), "an estimate that is NaN is refused");
+        assert!(
+            nan.check(false, "").is_err(),
+            "an estimate that is NaN is refused"
+        );
         assert!(Work::default().check(false, "").is_ok());
     }
 

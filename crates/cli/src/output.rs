@@ -71,7 +71,10 @@ pub fn remove_stale(path: &Path) {
                 );
             }
         }
-        Err(e) => eprintln!("note: stale staging folders beside {} remain: {e}", path.display()),
+        Err(e) => eprintln!(
+            "note: stale staging folders beside {} remain: {e}",
+            path.display()
+        ),
     }
 }
 
@@ -113,7 +116,9 @@ impl Output {
     }
 
     fn dir(&self) -> &OutputDir {
-        self.dir.as_ref().expect("the output folder is not committed yet")
+        self.dir
+            .as_ref()
+            .expect("the output folder is not committed yet")
     }
 
     /// Path of a file inside the staged folder.

@@ -61,11 +61,26 @@ fn out_never_replaces_a_folder_of_other_files_without_force() {
     fs::write(thesis.join("thesis.txt"), b"years of work").unwrap();
     let out = run_in(
         tmp.path(),
-        &["simulate", "--transient", "0", "--periods", "2", "--out", "thesis"],
+        &[
+            "simulate",
+            "--transient",
+            "0",
+            "--periods",
+            "2",
+            "--out",
+            "thesis",
+        ],
     );
-    assert_refused(&out, &["--out thesis", "not a ridechaos output folder", "--force"]);
+    assert_refused(
+        &out,
+        &["--out thesis", "not a ridechaos output folder", "--force"],
+    );
     assert_eq!(listing(&thesis), vec!["sub", "thesis.txt"]);
-    assert_eq!(listing(tmp.path()), vec!["thesis"], "no staging folder left");
+    assert_eq!(
+        listing(tmp.path()),
+        vec!["thesis"],
+        "no staging folder left"
+    );
 
     // An earlier ridechaos output is replaced as before.
     let run = |extra: &[&str]| {
@@ -161,7 +176,14 @@ fn too_few_kept_periods_for_the_analysis_say_how_many_are_needed() {
     // Without the exponent the 0-1 test decides, and it needs 200 section points.
     let out = run_in(
         tmp.path(),
-        &["classify", "--no-lyapunov", "--transient", "0", "--periods", "100"],
+        &[
+            "classify",
+            "--no-lyapunov",
+            "--transient",
+            "0",
+            "--periods",
+            "100",
+        ],
     );
     assert_refused(&out, &["the 0-1 test", "--periods 199 or more"]);
     // The exponent's block estimate needs 20 renormalisations.
@@ -325,7 +347,11 @@ fn streamed_time_series_match_in_csv_and_npy() {
             "run",
         ],
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let dir = tmp.path().join("run");
     let npy = ridechaos_io::read_npy(dir.join("timeseries.npy")).unwrap();
     let csv = ridechaos_io::read_csv(dir.join("timeseries.csv")).unwrap();
@@ -345,7 +371,15 @@ fn streamed_time_series_match_in_csv_and_npy() {
     let freq = manifest["parameters"]["freq"].as_f64().unwrap();
     assert!((t[0] - 3.0 / freq).abs() < 1e-9);
     assert!((t[100] - 7.0 / freq).abs() < 1e-9);
-    assert_eq!(listing(&dir), vec!["manifest.json", "timeseries.csv", "timeseries.npy", "timeseries.png"]);
+    assert_eq!(
+        listing(&dir),
+        vec![
+            "manifest.json",
+            "timeseries.csv",
+            "timeseries.npy",
+            "timeseries.png"
+        ]
+    );
 }
 
 #[cfg(unix)]
@@ -361,7 +395,11 @@ fn non_utf8_paths_are_written_and_recorded_lossily() {
         .arg(name)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let dir = tmp.path().join(name);
     let manifest: Value =
         serde_json::from_slice(&fs::read(dir.join("manifest.json")).unwrap()).unwrap();

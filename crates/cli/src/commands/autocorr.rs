@@ -59,7 +59,10 @@ impl Analysis for Autocorr<'_> {
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
         check_samples_per_period(spp, 1)?;
-        check_kept(model.setup.periods, &[Need::one_period("an autocorrelation")])?;
+        check_kept(
+            model.setup.periods,
+            &[Need::one_period("an autocorrelation")],
+        )?;
         check_series_work(
             &model.setup,
             model.period(),

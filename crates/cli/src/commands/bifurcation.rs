@@ -92,7 +92,10 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         .map_err(|e| bad_input(e.to_string()))?;
     let max_step = args.sweep.max_step(f64::INFINITY)?;
     let settings = PointSettings::new(&setup, max_step, args.sweep.lyapunov, 0.0, 0.0);
-    let periods_s = forcing_periods(&setup.params, &[(&args.param, grid.from()), (&args.param, grid.last())]);
+    let periods_s = forcing_periods(
+        &setup.params,
+        &[(&args.param, grid.from()), (&args.param, grid.last())],
+    );
     check_sweep_work(&setup, &settings, &periods_s, sweep.total(), coords.len())?;
     let identity = json!({
         "command": "bifurcation",

@@ -102,7 +102,11 @@ impl Analysis for Lyapunov<'_> {
                 model.setup.transient,
                 model.setup.periods,
                 args.spectrum.unwrap_or(1),
-                if args.spectrum.unwrap_or(1) > 1 { "s" } else { "" }
+                if args.spectrum.unwrap_or(1) > 1 {
+                    "s"
+                } else {
+                    ""
+                }
             ),
             model.setup.json,
         );

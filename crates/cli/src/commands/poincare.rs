@@ -124,7 +124,10 @@ impl Analysis for Poincare<'_> {
             }
             None => None,
         };
-        check_kept(model.setup.periods, &[Need::one_period("a Poincare section")])?;
+        check_kept(
+            model.setup.periods,
+            &[Need::one_period("a Poincare section")],
+        )?;
         check_series_work(&model.setup, model.period(), 1, N, 1.0, "")?;
         let output = Output::begin_for(&args.sim, "poincare")?;
         let (section_times, section, period) = match plane {

@@ -79,7 +79,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         (setup.periods as f64 * samples as f64 + 1.0) * header.len() as f64 * BYTES_PER_VALUE;
     work.check(
         setup.yes,
-        &format!("{} and --samples-per-period {samples}", setup.describe_work()),
+        &format!(
+            "{} and --samples-per-period {samples}",
+            setup.describe_work()
+        ),
     )?;
     check_samples_per_period(samples, 1)?;
     // Within the limits on periods and samples per period: no overflow.
