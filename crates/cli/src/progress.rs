@@ -1,10 +1,13 @@
 //! Progress on stderr for long work: shown only when stderr is a terminal and `--json` is not
-//! given, so that nothing but the JSON summary ever reaches stdout and logs stay clean.
+//! given, so that nothing but the JSON summary ever reaches stdout and logs stay clean; and
+//! the message of a sweep that stopped early.
 
 use std::io::IsTerminal;
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use ridechaos_io::Staging;
+use serde_json::json;
 
 /// A progress bar (known total) or spinner (unknown total), or nothing when not shown.
 pub struct Progress(Option<ProgressBar>);
@@ -63,5 +66,59 @@ impl Progress {
 impl Drop for Progress {
     fn drop(&mut self) {
         self.finish();
+    }
+}
+
+/// A progress bar with ETA on stderr, shown only on a terminal and without `--json`.
+pub struct Bar(Option<indicatif::ProgressBar>);
+
+impl Bar {
+    /// A bar for `total` points of which `done` are already recorded.
+    pub fn new(total: usize, done: usize, json: bool) -> Bar {
+        if json || !std::io::stderr().is_terminal() || total == 0 {
+            return Bar(None);
+        }
+        let bar = indicatif::ProgressBar::new(total as u64);
+        let style = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} points  {elapsed_precise} elapsed, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+        bar.set_style(style);
+        bar.set_position(done as u64);
+        bar.reset_eta();
+        Bar(Some(bar))
+    }
+
+    /// One more point recorded.
+    pub fn inc(&self) {
+        if let Some(bar) = &self.0 {
+            bar.inc(1);
+        }
+    }
+
+    /// Remove the bar.
+    pub fn finish(&self) {
+        if let Some(bar) = &self.0 {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// Tell the user (stderr, or JSON on stdout) that the run stopped before the end.
+pub fn report_stopped(staging: &Staging, completed: usize, total: usize, json: bool) {
+    let path = staging.path().display().to_string();
+    if json {
+        crate::commands::print_json(&json!({
+            "finished": false,
+            "completed": completed,
+            "total": total,
+            "staging": path,
+            "elapsed_s": staging.elapsed_s(),
+        }));
+    } else {
+        eprintln!(
+            "stopped after {completed} of {total} points; the staging folder {path} holds \
+             them: rerun with --resume to finish"
+        );
     }
 }

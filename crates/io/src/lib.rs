@@ -23,7 +23,7 @@
 //! let mut manifest = Manifest::new(
 //!     "ridechaos",
 //!     env!("CARGO_PKG_VERSION"),
-//!     std::env::args().collect(),
+//!     ridechaos_io::command_line(),
 //!     json!({"freq": 1.2}),
 //!     vec!["b".into(), "a".into(), "c".into(), "d".into()],
 //!     json!({"method": "rk4"}),
@@ -37,6 +37,9 @@
 //! Long sweeps use [`OutputDir::open_resumable`] instead, append rows with
 //! [`CsvWriter::append`] (flushed after every call) and read back what is already there with
 //! [`read_csv`] to skip finished work; the final summary files go through [`write_atomic`].
+//!
+//! Resumable sweeps stream into a [`Staging`] folder with an append-only journal (see
+//! [`staging`]).
 //!
 //! # Conventions
 //!
@@ -52,14 +55,16 @@ mod lock;
 mod manifest;
 mod npy;
 mod output_dir;
+pub mod staging;
 
 pub use crate::csv::{format_f64, parse_csv, parse_f64, read_csv, Cell, CsvTable, CsvWriter};
 pub use crate::error::{IoError, Result};
 pub use crate::lock::{FolderLock, LockState, LOCK_FILE};
 pub use crate::manifest::{
-    fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
+    command_line, fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
 };
 pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray, NpyWriter};
 pub use crate::output_dir::{
     check_replaceable, remove_stale_staging, write_atomic, OutputDir, Replace,
 };
+pub use crate::staging::{FileSpec, ManifestInfo, Part, PartSink, Rows, Staging, Val};

@@ -10,10 +10,11 @@ use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Options of `autocorr`.
 ///
@@ -43,7 +44,7 @@ pub struct AutocorrArgs {
 }
 
 pub fn run(args: &AutocorrArgs) -> Result<()> {
-    with_system(&args.sim, args.system.system, Autocorr(args))
+    with_system(&args.sim.options(), args.system.system, Autocorr(args))
 }
 
 struct Autocorr<'a>(&'a AutocorrArgs);
@@ -88,7 +89,7 @@ impl Analysis for Autocorr<'_> {
             )));
         }
         let max_lag = ((max_lag_s / dt).round() as usize).clamp(1, samples - 1);
-        let output = Output::begin_for(&args.sim, "autocorr")?;
+        let output = Output::begin_for(&args.sim.options(), "autocorr")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -15,10 +15,11 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
-use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
-use crate::output::Output;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::progress::Progress;
-use crate::system::{with_system, Analysis, FigureArgs, Model, Rate, SystemArgs};
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model, Rate};
 
 /// Options of `classify`.
 ///
@@ -50,7 +51,7 @@ pub struct ClassifyArgs {
 
 pub fn run(args: &ClassifyArgs) -> Result<()> {
     with_system(
-        &crate::system::long_window(&args.sim, args.system.system),
+        &ridechaos::system::long_window(&args.sim.options(), args.system.system),
         args.system.system,
         Classify(args),
     )
@@ -99,7 +100,7 @@ impl Analysis for Classify<'_> {
             &format!("--samples-per-period {spp}"),
         )?;
         let output = match &args.sim.out {
-            Some(_) => Some(Output::begin_for(&args.sim, "classify")?),
+            Some(_) => Some(Output::begin_for(&args.sim.options(), "classify")?),
             None => None,
         };
         let settings = ClassifySettings {

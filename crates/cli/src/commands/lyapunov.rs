@@ -11,11 +11,12 @@ use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::limits::{check_kept, check_series_work, Need};
-use crate::output::Output;
 use crate::progress::Progress;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use ridechaos::limits::{check_kept, check_series_work, Need};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Options of `lyapunov`.
 ///
@@ -52,7 +53,7 @@ pub struct LyapunovArgs {
 
 pub fn run(args: &LyapunovArgs) -> Result<()> {
     with_system(
-        &crate::system::long_window(&args.sim, args.system.system),
+        &ridechaos::system::long_window(&args.sim.options(), args.system.system),
         args.system.system,
         Lyapunov(args),
     )
@@ -95,7 +96,7 @@ impl Analysis for Lyapunov<'_> {
         let vectors = args.spectrum.unwrap_or(1) as f64;
         let cost = 1.0 + 2.0 * vectors + if args.check { 1.0 } else { 0.0 };
         check_series_work(&model.setup, model.period(), 0, 0, cost, "")?;
-        let output = Output::begin_for(&args.sim, "lyapunov")?;
+        let output = Output::begin_for(&args.sim.options(), "lyapunov")?;
         let progress = Progress::spinner(
             &format!(
                 "integrating {} + {} periods with {} tangent vector{}",

@@ -17,8 +17,9 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::bad_input;
-use crate::output::{out_error, remove_stale};
-use crate::sweeping::{write_manifest, ManifestInfo};
+use ridechaos::output::{out_error, remove_stale};
+use ridechaos_io::staging::write_manifest;
+use ridechaos_io::ManifestInfo;
 
 /// Options of `merge`.
 #[derive(Debug, Args)]

@@ -10,10 +10,11 @@ use serde_json::{json, Map, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs, SystemName};
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model, SystemName};
 
 /// Options of `modes`.
 ///
@@ -39,7 +40,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             args.system.system.as_str()
         )));
     }
-    with_system(&args.sim, args.system.system, Modes(args))
+    with_system(&args.sim.options(), args.system.system, Modes(args))
 }
 
 struct Modes<'a>(&'a ModesArgs);
@@ -74,7 +75,7 @@ impl Analysis for Modes<'_> {
             .iter()
             .map(|(name, _)| model.coord(Some(name)))
             .collect::<Result<_>>()?;
-        let output = Output::begin_for(&args.sim, "modes")?;
+        let output = Output::begin_for(&args.sim.options(), "modes")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -12,9 +12,10 @@ use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::SimArgs;
-use crate::limits::{check_kept, check_series_work, Need};
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use crate::args::{FigureArgs, SystemArgs};
+use ridechaos::limits::{check_kept, check_series_work, Need};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Options of `poincare`.
 ///
@@ -90,7 +91,7 @@ fn hyperplane_section<S: Linearized<N>, const N: usize>(
 }
 
 pub fn run(args: &PoincareArgs) -> Result<()> {
-    with_system(&args.sim, args.system.system, Poincare(args))
+    with_system(&args.sim.options(), args.system.system, Poincare(args))
 }
 
 struct Poincare<'a>(&'a PoincareArgs);
@@ -129,7 +130,7 @@ impl Analysis for Poincare<'_> {
             &[Need::one_period("a Poincare section")],
         )?;
         check_series_work(&model.setup, model.period(), 1, N, 1.0, "")?;
-        let output = Output::begin_for(&args.sim, "poincare")?;
+        let output = Output::begin_for(&args.sim.options(), "poincare")?;
         let (section_times, section, period) = match plane {
             Some((index, level)) => hyperplane_section(&model, index, level, args.crossing.into())?,
             None => {
@@ -147,7 +148,7 @@ impl Analysis for Poincare<'_> {
                 "--plane {}={}: the motion never crossed this plane ({} crossings) in the \
                  {} kept periods; choose a level inside the range of {}, or raise --periods",
                 model.names[index],
-                crate::limits::num(level),
+                ridechaos::limits::num(level),
                 format!("{:?}", args.crossing).to_lowercase(),
                 model.setup.periods,
                 model.names[index]

@@ -10,12 +10,11 @@ use serde_json::{json, Map, Value};
 use super::print_json;
 use clap::Args;
 
+use crate::args::FigureArgs;
 use crate::args::SimArgs;
-use crate::limits::check_samples_per_period;
-use crate::output::Output;
 use crate::progress::Progress;
-use crate::setup::Setup;
-use crate::system::FigureArgs;
+use ridechaos::limits::check_samples_per_period;
+use ridechaos::output::Output;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 
 /// Options of `simulate`.
@@ -45,7 +44,7 @@ const FIGURE_SAMPLES: u64 = 100_000;
 const BYTES_PER_VALUE: f64 = 30.0;
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let setup = Setup::from_args(&args.sim)?;
+    let setup = args.sim.setup()?;
     let vehicle = setup.vehicle()?;
     let coord = vehicle
         .index_of(&args.coord)
@@ -87,7 +86,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     check_samples_per_period(samples, 1)?;
     // Within the limits on periods and samples per period: no overflow.
     let rows = setup.periods * samples + 1;
-    let output = Output::begin_for(&args.sim, "simulate")?;
+    let output = Output::begin_for(&args.sim.options(), "simulate")?;
 
     let mut csv = CsvWriter::create(output.file("timeseries.csv")?, &header)?;
     let mut npy = NpyWriter::create(output.file("timeseries.npy")?, header.len())?;

@@ -12,10 +12,11 @@ use serde_json::json;
 
 use super::print_json;
 use crate::args::SimArgs;
+use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
-use crate::limits::{check_kept, check_samples_per_period, check_series_work, Need};
-use crate::output::Output;
-use crate::system::{with_system, Analysis, FigureArgs, Model, SystemArgs};
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
+use ridechaos::output::Output;
+use ridechaos::system::{with_system, Analysis, Model};
 
 /// Spectral estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -60,7 +61,7 @@ pub struct SpectrumArgs {
 }
 
 pub fn run(args: &SpectrumArgs) -> Result<()> {
-    with_system(&args.sim, args.system.system, Spectrum(args))
+    with_system(&args.sim.options(), args.system.system, Spectrum(args))
 }
 
 struct Spectrum<'a>(&'a SpectrumArgs);
@@ -103,7 +104,7 @@ impl Analysis for Spectrum<'_> {
                 "the spectrum needs at least 16 samples (have {segment}): raise --periods, --samples-per-period or --segment"
             )));
         }
-        let output = Output::begin_for(&args.sim, "spectrum")?;
+        let output = Output::begin_for(&args.sim.options(), "spectrum")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

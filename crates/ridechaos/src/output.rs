@@ -7,9 +7,8 @@ use anyhow::Result;
 use ridechaos_io::{remove_stale_staging, CsvWriter, IoError, Manifest, OutputDir, Replace};
 use serde_json::Value;
 
-use crate::args::SimArgs;
 use crate::bad_input;
-use crate::setup::Setup;
+use crate::setup::{Setup, SimOptions};
 
 /// An output folder being written.
 pub struct Output {
@@ -81,7 +80,7 @@ pub fn remove_stale(path: &Path) {
 impl Output {
     /// Stage the folder `--out` (or `out/<command>`) of a simulating command, honouring
     /// `--force`; fails early, before any computation, when it cannot be written.
-    pub fn begin_for(sim: &SimArgs, command: &str) -> Result<Output> {
+    pub fn begin_for(sim: &SimOptions, command: &str) -> Result<Output> {
         let replace = if sim.force {
             Replace::Anything
         } else {
@@ -172,4 +171,11 @@ impl Drop for Output {
         drop(self.dir.take());
         remove_empty_parent(self.created_parent.as_deref());
     }
+}
+
+/// Print a JSON value on stdout (a closed pipe is not an error).
+pub fn print_json(value: &Value) {
+    use std::io::Write;
+    let text = serde_json::to_string_pretty(value).expect("JSON serialises");
+    let _ = writeln!(std::io::stdout(), "{text}");
 }

@@ -12,10 +12,10 @@ use ridechaos_core::analysis::period::PeriodParams;
 use ridechaos_core::analysis::zero_one::MIN_SERIES_LEN;
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::simulation::Window;
+use ridechaos_core::sweep::PointSettings;
 
 use crate::bad_input;
 use crate::setup::Setup;
-use crate::sweeping::PointSettings;
 
 /// Kept periods a sweep needs for its verdicts: a kept window for period detection, and the
 /// block estimate with `--lyapunov`.
