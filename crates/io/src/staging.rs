@@ -28,7 +28,7 @@ use std::time::Instant;
 use ridechaos_core::sweep::{Resume, RunControl, SweepSink};
 use serde_json::{json, Value};
 
-use crate::{Cell, CsvWriter, IoError, Manifest, Result};
+use crate::{Cell, CsvWriter, FolderLock, IoError, Manifest, Replace, Result};
 
 /// Hidden file in the staging folder that records the settings of the run.
 const IDENTITY_FILE: &str = ".sweep.json";
@@ -79,11 +79,13 @@ pub struct FileSpec {
     pub header: Vec<String>,
 }
 
-/// The staging folder of a sweep (see the module docs).
+/// The staging folder of a sweep (see the module docs), locked for as long as it is open.
 pub struct Staging {
     path: PathBuf,
     final_path: PathBuf,
+    replace: Replace,
     started: Instant,
+    _lock: FolderLock,
 }
 
 fn split_path(path: &Path) -> Result<(PathBuf, String)> {
@@ -99,30 +101,66 @@ fn split_path(path: &Path) -> Result<(PathBuf, String)> {
     Ok((parent, name))
 }
 
-/// The keys of two JSON objects whose values differ.
-fn differing_keys(old: &Value, new: &Value) -> Vec<String> {
-    let (Some(a), Some(b)) = (old.as_object(), new.as_object()) else {
-        return vec!["(all)".into()];
-    };
-    let mut keys: Vec<String> = a
-        .keys()
-        .chain(b.keys())
-        .filter(|k| a.get(*k) != b.get(*k))
-        .cloned()
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys
+/// Every setting (as a dotted path to a leaf of the JSON objects, e.g.
+/// `point.kept_periods`) whose value differs between `old` and `new`, with both values.
+fn differing_settings(old: &Value, new: &Value) -> Vec<String> {
+    fn walk(prefix: &str, old: Option<&Value>, new: Option<&Value>, out: &mut Vec<String>) {
+        match (old, new) {
+            (Some(Value::Object(a)), Some(Value::Object(b))) => {
+                let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let path = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&path, a.get(k), b.get(k), out);
+                }
+            }
+            (a, b) if a != b => {
+                let show = |v: Option<&Value>| v.map_or("(none)".to_string(), Value::to_string);
+                out.push(format!(
+                    "{}: {} in the unfinished run, {} now",
+                    if prefix.is_empty() {
+                        "(settings)"
+                    } else {
+                        prefix
+                    },
+                    show(a),
+                    show(b)
+                ));
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk("", Some(old), Some(new), &mut out);
+    out
+}
+
+/// Whether `final_path` holds a finished sweep of exactly these settings: its manifest
+/// records `identity` as its sweep settings.
+pub fn is_finished(final_path: &Path, identity: &Value) -> bool {
+    crate::read_manifest(final_path.join(crate::MANIFEST_FILE))
+        .is_ok_and(|m| m.extra.get("sweep") == Some(identity))
 }
 
 impl Staging {
     /// Open the staging folder of `out` (default `out/<command>`). `identity` holds every
     /// setting that shapes the results; a resumed run must match it.
+    ///
+    /// The staging folder is locked ([`FolderLock`]): while another process writes it, the
+    /// run is refused with that process's id. An existing `--out` is replaced at the end only
+    /// if `replace` allows it (see [`Replace`]); that is checked here, before any work, and
+    /// again at the commit.
     pub fn open(
         out: Option<&Path>,
         command: &str,
         identity: &Value,
         resume: bool,
+        replace: Replace,
     ) -> Result<Staging> {
         let final_path = out.map_or_else(|| PathBuf::from("out").join(command), Path::to_path_buf);
         if out.is_none() {
@@ -146,6 +184,7 @@ impl Staging {
                 parent.display()
             )));
         }
+        crate::check_replaceable(&final_path, replace)?;
         let path = parent.join(format!(".{name}.partial"));
         let text = format!(
             "{}\n",
@@ -155,6 +194,12 @@ impl Staging {
             })?
         );
         let existed = path.is_dir();
+        // Taken before anything is read, so that a run still writing is never disturbed.
+        let mut early_lock = if existed {
+            Some(FolderLock::acquire(&path)?)
+        } else {
+            None
+        };
         if existed && !resume {
             return Err(refused(format!(
                 "{} holds an unfinished run for --out {}: pass --resume to continue it, or \
@@ -171,28 +216,37 @@ impl Staging {
                     let old: Value = serde_json::from_str(&old).unwrap_or(Value::Null);
                     return Err(refused(format!(
                         "--resume: the unfinished run in {} was started with other settings \
-                         (differing: {}); rerun with the same arguments, or delete that folder \
-                         to start over",
+                         ({}); rerun with the same arguments, or delete that folder to start \
+                         over",
                         path.display(),
-                        differing_keys(&old, identity).join(", ")
+                        differing_settings(&old, identity).join("; ")
                     )));
                 }
                 // No record of its settings: nothing in it can be trusted.
-                Err(_) => fs::remove_dir_all(&path).map_err(|source| IoError::Remove {
-                    path: path.clone(),
-                    source,
-                })?,
+                Err(_) => {
+                    early_lock = None;
+                    fs::remove_dir_all(&path).map_err(|source| IoError::Remove {
+                        path: path.clone(),
+                        source,
+                    })?
+                }
             }
         }
         crate::OutputDir::open_resumable(&path)
             .map_err(|e| refused(format!("--out {}: {e}", final_path.display())))?;
+        let lock = match early_lock {
+            Some(lock) if resumed => lock,
+            _ => FolderLock::acquire(&path)?,
+        };
         if !resumed {
             crate::write_atomic(path.join(IDENTITY_FILE), text.as_bytes())?;
         }
         Ok(Staging {
             path,
             final_path,
+            replace,
             started: Instant::now(),
+            _lock: lock,
         })
     }
 
@@ -345,6 +399,7 @@ impl Staging {
 
     /// Write the manifest and make the folder appear at `--out`.
     pub fn commit(self, manifest: ManifestInfo) -> Result<PathBuf> {
+        crate::check_replaceable(&self.final_path, self.replace)?;
         self.remove_hidden()?;
         write_manifest(&self.path, manifest, self.elapsed_s())?;
         replace_dir(&self.path, &self.final_path)?;

@@ -25,7 +25,7 @@ use ridechaos::sweep::{
     parse_coords, period_val, read_table,
 };
 use ridechaos_core::sweep::PointOutcome;
-use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
 
 /// Options of `bifurcation`.
@@ -111,12 +111,10 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(
-        args.sim.out.as_deref(),
-        "bifurcation",
-        &identity,
-        args.sweep.resume,
-    )?;
+    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "bifurcation", &identity)?
+    else {
+        return Ok(());
+    };
     let task = VehicleTask::new(
         setup.params,
         setup.seats,
@@ -209,7 +207,7 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
     let verdict = vec![vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
-        Val::Text(o.verdict.name().to_string()),
+        Val::Text(o.verdict_name().to_string()),
         period_val(o),
         Val::opt(o.mle_per_s),
         Val::opt(o.zero_one_k),

@@ -31,7 +31,7 @@ use ridechaos::sweep::{
     period_val, read_table,
 };
 use ridechaos_core::sweep::PointOutcome;
-use ridechaos_io::{FileSpec, Part, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, Part, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
 
 /// Which sweeps (`--direction`).
@@ -205,12 +205,15 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(
-        args.sim.out.as_deref(),
+    let Some(staging) = super::open_sweep(
+        &args.sim,
+        args.sweep.resume,
         "frequency_response",
         &identity,
-        args.sweep.resume,
-    )?;
+    )?
+    else {
+        return Ok(());
+    };
     let task = VehicleTask::new(
         setup.params,
         setup.seats,
@@ -333,7 +336,7 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
         Val::Num(p.index as f64),
         Val::Num(p.value),
         dir(),
-        Val::Text(o.verdict.name().to_string()),
+        Val::Text(o.verdict_name().to_string()),
         period_val(o),
         Val::opt(o.mle_per_s),
     ]];

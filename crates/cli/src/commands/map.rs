@@ -27,7 +27,7 @@ use ridechaos::sweep::{
     parse_coords, period_val, read_table, MAX_SWEEP_POINTS,
 };
 use ridechaos_core::sweep::PointOutcome;
-use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, PartSink, Rows, Val};
 use ridechaos_models::vehicle::VehicleTask;
 
 /// Options of `map`.
@@ -154,7 +154,9 @@ pub fn run(args: &MapArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(args.sim.out.as_deref(), "map", &identity, args.sweep.resume)?;
+    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "map", &identity)? else {
+        return Ok(());
+    };
     let task = VehicleTask::new(
         setup.params,
         setup.seats,
@@ -215,7 +217,7 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
         Val::Num(c.col as f64),
         Val::Num(c.row_value),
         Val::Num(c.col_value),
-        Val::Text(o.verdict.name().to_string()),
+        Val::Text(o.verdict_name().to_string()),
         period_val(o),
     ];
     row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));
@@ -224,7 +226,7 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
 }
 
 /// Categories of the verdict map.
-const CATEGORIES: [&str; 7] = [
+const CATEGORIES: [&str; 8] = [
     "equilibrium",
     "period 1",
     "period 2",
@@ -232,6 +234,7 @@ const CATEGORIES: [&str; 7] = [
     "quasi-periodic",
     "chaotic",
     "diverged",
+    "undetermined",
 ];
 
 fn category(verdict: &str, period: Option<f64>) -> usize {
@@ -243,6 +246,7 @@ fn category(verdict: &str, period: Option<f64>) -> usize {
         ("quasi-periodic", _) => 4,
         ("chaotic", _) => 5,
         ("diverged", _) => 6,
+        ("undetermined", _) => 7,
         _ => CATEGORIES.len(),
     }
 }

@@ -38,3 +38,52 @@ pub fn run(cli: Cli) -> Result<()> {
 }
 
 pub use ridechaos::output::print_json;
+
+/// Opens the staging folder of a sweep writing `--out` (default `out/<folder>`), honouring
+/// `--force`; with `--resume` of a sweep that `--out` already holds finished, with exactly
+/// these settings, says so and returns `None`: nothing is recomputed.
+pub fn open_sweep(
+    sim: &crate::args::SimArgs,
+    resume: bool,
+    folder: &str,
+    identity: &serde_json::Value,
+) -> Result<Option<ridechaos_io::Staging>> {
+    let out = ridechaos::output::out_path(sim.out.as_deref(), folder);
+    let staging_exists = out
+        .file_name()
+        .zip(out.parent())
+        .is_some_and(|(name, parent)| {
+            let mut hidden = std::ffi::OsString::from(".");
+            hidden.push(name);
+            hidden.push(".partial");
+            parent.join(hidden).is_dir()
+        });
+    if resume && !staging_exists && ridechaos_io::staging::is_finished(&out, identity) {
+        if sim.json {
+            print_json(&serde_json::json!({
+                "finished": true,
+                "already_finished": true,
+                "out": out,
+            }));
+        } else {
+            eprintln!(
+                "--resume: {} already holds this sweep, finished, with the same settings; \
+                 nothing to compute (run without --resume to compute it again)",
+                out.display()
+            );
+        }
+        return Ok(None);
+    }
+    let replace = if sim.force {
+        ridechaos_io::Replace::Anything
+    } else {
+        ridechaos_io::Replace::OutputOnly
+    };
+    Ok(Some(ridechaos_io::Staging::open(
+        sim.out.as_deref(),
+        folder,
+        identity,
+        resume,
+        replace,
+    )?))
+}

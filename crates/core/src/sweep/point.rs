@@ -75,6 +75,18 @@ pub struct PointOutcome {
 }
 
 impl PointOutcome {
+    /// The verdict as written in a sweep's files: its name, or `undetermined` for an
+    /// irregular motion that neither the maximal exponent (not asked for) nor the 0-1 test
+    /// (too few kept periods to run) could tell quasi-periodic from chaotic. A guess between
+    /// the two is never written.
+    pub fn verdict_name(&self) -> &'static str {
+        if self.verdict.is_irregular() && self.mle_per_s.is_none() && self.zero_one_k.is_none() {
+            "undetermined"
+        } else {
+            self.verdict.name()
+        }
+    }
+
     /// The outcome of a diverged simulation recording `coords` coordinates.
     pub fn diverged(coords: usize) -> PointOutcome {
         PointOutcome {
