@@ -422,3 +422,110 @@ fn json_stdout_holds_only_the_summary() {
     let summary: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(summary["t_end"].is_number());
 }
+
+/// A small bifurcation sweep into `out`.
+fn small_sweep(out: &str, extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "bifurcation",
+        "--coord",
+        "z_s",
+        "--param",
+        "phase_fr",
+        "--from",
+        "0",
+        "--to",
+        "20",
+        "--step",
+        "10",
+        "--transient",
+        "1",
+        "--periods",
+        "2",
+        "--steps-per-period",
+        "20",
+        "--out",
+        out,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
+}
+
+fn run_args(cwd: &Path, args: &[String]) -> Output {
+    ridechaos().current_dir(cwd).args(args).output().unwrap()
+}
+
+#[test]
+fn a_second_writer_of_a_staging_folder_is_refused_with_the_holders_pid() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A first run stopped after one point leaves its staging folder for --resume.
+    let out = run_args(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let staging = tmp.path().join(".run.partial");
+    assert!(staging.is_dir());
+    // While another process writes it (here: this test holds its lock), nobody else may,
+    // with or without --resume.
+    let lock = ridechaos_io::FolderLock::acquire(&staging).unwrap();
+    let holder = format!("already being written by process {}", std::process::id());
+    for extra in [&["--resume"][..], &[]] {
+        let out = run_args(tmp.path(), &small_sweep("run", extra));
+        assert_refused(&out, &[&holder]);
+    }
+    drop(lock);
+    // Once the writer has ended, --resume finishes the run.
+    let out = run_args(tmp.path(), &small_sweep("run", &["--resume"]));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let points = fs::read_to_string(tmp.path().join("run/points.csv")).unwrap();
+    assert_eq!(points.lines().count(), 1 + 3);
+    assert_eq!(listing(tmp.path()), vec!["run"]);
+    assert_eq!(listing(&tmp.path().join("run")).iter().filter(|n| n.starts_with('.')).count(), 0);
+}
+
+#[test]
+fn resume_of_a_finished_sweep_computes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_args(tmp.path(), &small_sweep("run", &[]));
+    assert!(out.status.success());
+    let manifest = fs::read(tmp.path().join("run/manifest.json")).unwrap();
+    let out = run_args(tmp.path(), &small_sweep("run", &["--resume", "--json"]));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["already_finished"], true);
+    // Not recomputed: the manifest (with its timing) is the same file.
+    assert_eq!(fs::read(tmp.path().join("run/manifest.json")).unwrap(), manifest);
+    let out = run_args(tmp.path(), &small_sweep("run", &["--resume"]));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && stderr.contains("already holds this sweep"), "{stderr}");
+}
+
+#[test]
+fn resume_with_other_settings_names_each_setting_and_both_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_args(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
+    assert!(out.status.success());
+    let mut args = small_sweep("run", &["--resume", "--set", "amp=0.03"]);
+    let periods = args.iter().position(|a| a == "--periods").unwrap();
+    args[periods + 1] = "3".into();
+    let stderr = assert_refused(&run_args(tmp.path(), &args), &["--resume"]);
+    assert!(
+        stderr.contains("point.kept_periods: 2 in the unfinished run, 3 now"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("parameters.amp:"), "{stderr}");
+}
+
+#[test]
+fn sweeps_never_replace_a_folder_of_other_files_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::create_dir(tmp.path().join("data")).unwrap();
+    fs::write(tmp.path().join("data/notes.txt"), b"mine").unwrap();
+    let out = run_args(tmp.path(), &small_sweep("data", &[]));
+    assert_refused(&out, &["not a ridechaos output folder"]);
+    assert_eq!(listing(&tmp.path().join("data")), vec!["notes.txt"]);
+    assert_eq!(listing(tmp.path()), vec!["data"]);
+    let out = run_args(tmp.path(), &small_sweep("data", &["--force"]));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!tmp.path().join("data/notes.txt").exists());
+}
