@@ -462,7 +462,11 @@ fn a_second_writer_of_a_staging_folder_is_refused_with_the_holders_pid() {
     let tmp = tempfile::tempdir().unwrap();
     // A first run stopped after one point leaves its staging folder for --resume.
     let out = run_args(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let staging = tmp.path().join(".run.partial");
     assert!(staging.is_dir());
     // While another process writes it (here: this test holds its lock), nobody else may,
@@ -476,11 +480,21 @@ fn a_second_writer_of_a_staging_folder_is_refused_with_the_holders_pid() {
     drop(lock);
     // Once the writer has ended, --resume finishes the run.
     let out = run_args(tmp.path(), &small_sweep("run", &["--resume"]));
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let points = fs::read_to_string(tmp.path().join("run/points.csv")).unwrap();
     assert_eq!(points.lines().count(), 1 + 3);
     assert_eq!(listing(tmp.path()), vec!["run"]);
-    assert_eq!(listing(&tmp.path().join("run")).iter().filter(|n| n.starts_with('.')).count(), 0);
+    assert_eq!(
+        listing(&tmp.path().join("run"))
+            .iter()
+            .filter(|n| n.starts_with('.'))
+            .count(),
+        0
+    );
 }
 
 #[test]
@@ -490,14 +504,24 @@ fn resume_of_a_finished_sweep_computes_nothing() {
     assert!(out.status.success());
     let manifest = fs::read(tmp.path().join("run/manifest.json")).unwrap();
     let out = run_args(tmp.path(), &small_sweep("run", &["--resume", "--json"]));
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["already_finished"], true);
     // Not recomputed: the manifest (with its timing) is the same file.
-    assert_eq!(fs::read(tmp.path().join("run/manifest.json")).unwrap(), manifest);
+    assert_eq!(
+        fs::read(tmp.path().join("run/manifest.json")).unwrap(),
+        manifest
+    );
     let out = run_args(tmp.path(), &small_sweep("run", &["--resume"]));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && stderr.contains("already holds this sweep"), "{stderr}");
+    assert!(
+        out.status.success() && stderr.contains("already holds this sweep"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -526,6 +550,10 @@ fn sweeps_never_replace_a_folder_of_other_files_without_force() {
     assert_eq!(listing(&tmp.path().join("data")), vec!["notes.txt"]);
     assert_eq!(listing(tmp.path()), vec!["data"]);
     let out = run_args(tmp.path(), &small_sweep("data", &["--force"]));
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(!tmp.path().join("data/notes.txt").exists());
 }

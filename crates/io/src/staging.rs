@@ -353,29 +353,38 @@ impl Staging {
     /// Write `name` as the header and the rows of every part's file `name`, in the order
     /// of `parts`.
     pub fn assemble(&self, name: &str, header: &[String], parts: &[&str]) -> Result<()> {
-        let mut bytes = Vec::new();
-        let mut head = String::new();
-        for (i, h) in header.iter().enumerate() {
-            if i > 0 {
-                head.push(',');
-            }
-            head.push_str(h);
-        }
-        head.push('\n');
-        bytes.extend_from_slice(head.as_bytes());
+        use std::io::{BufRead, BufReader, BufWriter};
+        // Streamed part by part into a hidden file renamed into place at the end, so the
+        // file is absent or complete and memory does not grow with the sweep.
+        let target = self.path.join(name);
+        let tmp = self.path.join(format!(".{name}.assembling"));
+        let write_err = |source| IoError::Write {
+            path: target.clone(),
+            source,
+        };
+        let mut out = BufWriter::new(File::create(&tmp).map_err(write_err)?);
+        out.write_all(format!("{}\n", header.join(",")).as_bytes())
+            .map_err(write_err)?;
         for part in parts {
             let path = self.part_file(part, name);
-            let data = fs::read(&path).map_err(|source| IoError::Read {
+            let read_err = |source| IoError::Read {
                 path: path.clone(),
                 source,
-            })?;
-            let body = data
-                .iter()
-                .position(|&b| b == b'\n')
-                .map_or(&data[data.len()..], |i| &data[i + 1..]);
-            bytes.extend_from_slice(body);
+            };
+            let mut reader = BufReader::new(File::open(&path).map_err(read_err)?);
+            let mut first = Vec::new();
+            reader.read_until(b'\n', &mut first).map_err(read_err)?;
+            if first.last() == Some(&b'\n') {
+                std::io::copy(&mut reader, &mut out).map_err(write_err)?;
+            }
         }
-        crate::write_atomic(self.path.join(name), &bytes)?;
+        let file = out.into_inner().map_err(|e| write_err(e.into_error()))?;
+        file.sync_all().map_err(write_err)?;
+        fs::rename(&tmp, &target).map_err(|source| IoError::Rename {
+            from: tmp.clone(),
+            to: target.clone(),
+            source,
+        })?;
         Ok(())
     }
 

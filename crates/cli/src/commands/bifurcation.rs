@@ -14,15 +14,13 @@ use ridechaos_models::vehicle::{Params, STATE_LEN};
 use ridechaos_plot::{Colormap, DensityPanel, FigureSpec};
 use serde_json::{json, Value};
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
 use ridechaos::limits::check_sweep_work;
 use ridechaos::sweep::{
-    build_grid, check_param, check_points, identity_coords, optional_column, param_label,
-    parse_coords, period_val, read_table,
+    build_grid, check_param, check_points, identity_coords, param_label, parse_coords, period_val,
 };
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, PartSink, Rows, Val};
@@ -161,11 +159,22 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
     let elapsed = staging.elapsed_s();
     let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
-        print_json(&json!({
-            "points": summary["points"],
-            "out": out,
-            "elapsed_s": elapsed,
-        }));
+        // Written straight from the compact list (fields in the order of a sorted JSON
+        // object), not through a JSON tree that would cost a map per point.
+        #[derive(serde::Serialize)]
+        struct Printed<'a> {
+            elapsed_s: f64,
+            out: &'a Path,
+            points: &'a [PointSummary],
+        }
+        use std::io::Write;
+        let printed = Printed {
+            elapsed_s: elapsed,
+            out: &out,
+            points: &summary,
+        };
+        let text = serde_json::to_string_pretty(&printed)?;
+        let _ = writeln!(std::io::stdout(), "{text}");
     } else {
         eprintln!(
             "{} points of {} ({} DOF) in {elapsed:.1} s; wrote {}",
@@ -216,33 +225,103 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
     vec![samples, verdict]
 }
 
-/// Draw `bifurcation.png` from the finished CSV files in `dir`; returns the summary
-/// (`{"points": [{"param", "verdict", "period"}...]}`).
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
-    let points = read_table(dir, "points.csv")?;
-    let params = points.column_f64("param")?;
-    let verdicts = points.column_text("verdict")?;
-    let periods = optional_column(&points, "period")?;
-    let list: Vec<Value> = params
-        .iter()
-        .zip(&verdicts)
-        .zip(&periods)
-        .map(|((p, v), k)| json!({"param": p, "verdict": v, "period": k.map(|k| k as u64)}))
-        .collect();
+/// Most samples per coordinate the figure is drawn from; a longer sweep is thinned to
+/// every k-th sample (in file order) so that memory stays bounded whatever its size.
+const FIGURE_SAMPLES: usize = 2_000_000;
 
-    let samples = read_table(dir, "bifurcation.csv")?;
-    let x = samples.column_f64("param")?;
-    let names = samples.column_text("coord")?;
-    let y = samples.column_f64("value")?;
+/// Calls `each` with the cells of every data line of the CSV file `dir/name`, read one line
+/// at a time (memory does not grow with the file), after checking its header.
+fn for_each_row(
+    dir: &Path,
+    name: &str,
+    header: &[&str],
+    mut each: impl FnMut(&[&str]) -> Result<()>,
+) -> Result<()> {
+    use std::io::BufRead;
+    let path = dir.join(name);
+    let file =
+        std::fs::File::open(&path).map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    let head = lines.next().transpose()?.unwrap_or_default();
+    if head != header.join(",") {
+        return Err(anyhow!(
+            "{}: expected the columns {}, found {head}",
+            path.display(),
+            header.join(",")
+        ));
+    }
+    for (n, line) in lines.enumerate() {
+        let line = line?;
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != header.len() {
+            return Err(anyhow!(
+                "{} line {}: {} cells, expected {}",
+                path.display(),
+                n + 2,
+                cells.len(),
+                header.len()
+            ));
+        }
+        each(&cells)?;
+    }
+    Ok(())
+}
+
+/// A number cell of a row read by [`for_each_row`].
+fn number(cell: &str) -> Result<f64> {
+    ridechaos_io::parse_f64(cell).ok_or_else(|| anyhow!("`{cell}` is not a number"))
+}
+
+/// One point of the summary (fields in the order of a sorted JSON object).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PointSummary {
+    /// The parameter value.
+    pub param: f64,
+    /// Its period, when periodic.
+    pub period: Option<u64>,
+    /// Its verdict.
+    pub verdict: String,
+}
+
+/// Draw `bifurcation.png` from the finished CSV files in `dir`; returns one summary per
+/// point. Both files are read a line at a time; the figure is drawn from at most
+/// [`FIGURE_SAMPLES`] samples per coordinate.
+pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> {
+    let mut list: Vec<PointSummary> = Vec::new();
+    for_each_row(dir, "points.csv", &POINTS_HEADER, |cells| {
+        let period = match cells[3] {
+            "" => None,
+            k => Some(number(k)? as u64),
+        };
+        list.push(PointSummary {
+            param: number(cells[1])?,
+            period,
+            verdict: cells[2].to_string(),
+        });
+        Ok(())
+    })?;
+
     let coords = identity_coords(identity);
     let param = identity["param"].as_str().unwrap_or("param");
+    // Samples per coordinate, known from the settings: one per kept period and point.
+    let points = identity["grid"]["count"].as_u64().unwrap_or(0) as usize;
+    let kept = identity["point"]["kept_periods"]
+        .as_u64()
+        .unwrap_or(1)
+        .max(1) as usize;
+    let stride = points.saturating_mul(kept).div_ceil(FIGURE_SAMPLES).max(1);
+    let mut seen = vec![0usize; coords.len()];
     let mut series: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); coords.len()];
-    for ((&xi, name), &yi) in x.iter().zip(&names).zip(&y) {
-        if let Some(k) = coords.iter().position(|c| c == name) {
-            series[k].0.push(xi);
-            series[k].1.push(yi);
+    for_each_row(dir, "bifurcation.csv", &SAMPLES_HEADER, |cells| {
+        if let Some(k) = coords.iter().position(|c| c == cells[1]) {
+            if seen[k] % stride == 0 {
+                series[k].0.push(number(cells[0])?);
+                series[k].1.push(number(cells[2])?);
+            }
+            seen[k] += 1;
         }
-    }
+        Ok(())
+    })?;
     let labels: Vec<String> = coords
         .iter()
         .map(|c| format!("{c} ({})", Coord::unit(c)))
@@ -269,5 +348,5 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
         .with_size(1000 * columns as u32, (320 * rows + 120).max(700));
         ridechaos_plot::bifurcation(&spec, &panels, columns, Colormap::Grey)?;
     }
-    Ok(json!({ "points": list }))
+    Ok(list)
 }

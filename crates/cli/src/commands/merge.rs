@@ -296,7 +296,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     let mut sweep = first.sweep.clone();
     sweep["shard"] = json!("1/1");
     let summary = if command == "bifurcation" {
-        super::bifurcation::write_summary(dir.path(), &sweep)?
+        json!({"points": super::bifurcation::write_summary(dir.path(), &sweep)?})
     } else {
         super::map::write_summary(dir.path(), &sweep)?
     };
