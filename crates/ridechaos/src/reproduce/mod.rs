@@ -20,6 +20,7 @@ pub mod report;
 mod sections;
 pub mod summary;
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -60,7 +61,8 @@ pub fn select(figure: &str) -> Result<Vec<&'static Study>> {
 }
 
 /// Run `studies` into `root`, on `ctx.threads` workers; returns their summaries in figure
-/// order.
+/// order. Without `json`, each study says on stderr when it starts (on a terminal) and when
+/// it ends.
 pub fn run_all(
     studies: &[&'static Study],
     ctx: &Context,
@@ -79,6 +81,14 @@ pub fn run_all(
                 let Some(study) = order.get(i) else {
                     return;
                 };
+                if !json && std::io::stderr().is_terminal() {
+                    eprintln!(
+                        "figure {:2}: started ({} of {})",
+                        study.number,
+                        i + 1,
+                        order.len()
+                    );
+                }
                 let result = run_study(study, ctx, root);
                 if !json {
                     match &result {
