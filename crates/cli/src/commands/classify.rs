@@ -274,7 +274,7 @@ fn print_summary(coord: &str, c: &Classification) {
         println!("rotation number: {r:.6} turns per period");
     }
     if let Some(t) = e.diverged_at {
-        println!("diverged at t = {t} s");
+        println!("diverged at t = {} s", ridechaos::limits::num(t));
     }
     for note in &e.notes {
         println!("note: {note}");

@@ -182,7 +182,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     } else {
         eprintln!(
             "simulated {} s ({} DOF); wrote {}",
-            trajectory.t_end,
+            ridechaos::limits::num(trajectory.t_end),
             vehicle.dof(),
             path.display()
         );
