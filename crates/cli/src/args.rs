@@ -50,6 +50,8 @@ pub enum Command {
     Merge(commands::merge::MergeArgs),
     /// The paper's studies: data, figures and a report per figure.
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Ride comfort (ISO 2631-1) per seat, road holding and suspension travel per corner.
+    Ride(commands::ride::RideArgs),
 }
 
 #[derive(Debug, Args)]
@@ -62,8 +64,10 @@ pub struct ParamsArgs {
 /// Options of every command that simulates.
 #[derive(Debug, Clone, Args)]
 pub struct SimArgs {
-    /// TOML file with parameters (flat names as for --set), `seats`, and an [integration]
-    /// table (method, steps_per_period, rtol, atol, transient, periods).
+    /// TOML file with parameters (flat names as for --set), `seats`, `tyre_contact`, an
+    /// [integration] table (method, steps_per_period, rtol, atol, transient, periods) and a
+    /// [road] table (profile = spec or list of specs as for --road, csv, speed, seed,
+    /// coherence, duration).
     #[arg(long, value_name = "FILE", value_parser = clap::value_parser!(PathBuf))]
     pub config: Option<PathBuf>,
     /// Override one parameter, e.g. --set phase_fr=66 (repeatable; after --config).
@@ -109,6 +113,8 @@ pub struct SimArgs {
     /// Worker threads [default: all cores]; results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub road: ridechaos::road::RoadOptions,
 }
 
 impl SimArgs {
@@ -129,6 +135,7 @@ impl SimArgs {
             yes: self.yes,
             json: self.json,
             threads: self.threads,
+            road: self.road.clone(),
         }
     }
 
@@ -196,13 +203,8 @@ impl FigureArgs {
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
     /// Coordinates to record, comma separated: `z_s,zu_fl` (a velocity such as `z_s_dot`
-    /// works too).
-    #[arg(
-        long,
-        value_name = "NAME[,NAME...]",
-        value_delimiter = ',',
-        required = true
-    )]
+    /// works too); required except for ride-metric sweeps (`--metric`).
+    #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',')]
     pub coord: Vec<String>,
     /// Also compute the maximal Lyapunov exponent at every point; it then decides between
     /// quasi-periodic and chaotic (about twice the work per point).
@@ -227,6 +229,16 @@ pub struct SweepArgs {
 }
 
 impl SweepArgs {
+    /// `--coord` must name at least one coordinate (verdict sweeps).
+    pub fn require_coords(&self) -> Result<()> {
+        if self.coord.is_empty() {
+            return Err(crate::bad_input(
+                "--coord NAME[,NAME...] is required: the coordinates whose section is recorded (or give --metric for a ride-metric sweep)",
+            ));
+        }
+        Ok(())
+    }
+
     /// The shard, validated.
     pub fn shard(&self) -> Result<Shard> {
         match &self.shard {

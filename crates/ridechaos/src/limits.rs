@@ -139,7 +139,7 @@ pub fn num(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
-    if x == x.trunc() && x.abs() < 1e6 {
+    if x.fract() == 0.0 && x.abs() < 1e6 {
         return format!("{x:.0}");
     }
     let a = x.abs();
@@ -334,7 +334,9 @@ impl Work {
     /// (e.g. "--transient 300 + --periods 200 at 200 steps per period").
     pub fn check(&self, yes: bool, what: &str) -> Result<()> {
         let mut past = Vec::new();
-        if !(self.steps <= MAX_STEPS) {
+        // A NaN estimate is past every cap.
+        let within = |value: f64, cap: f64| value <= cap;
+        if !within(self.steps, MAX_STEPS) {
             past.push(format!(
                 "about {} integration steps (some {} of computing), past the limit of {}",
                 num(self.steps),
@@ -342,14 +344,14 @@ impl Work {
                 num(MAX_STEPS)
             ));
         }
-        if !(self.output_bytes <= MAX_OUTPUT_BYTES) {
+        if !within(self.output_bytes, MAX_OUTPUT_BYTES) {
             past.push(format!(
                 "about {} of output, past the limit of {}",
                 bytes(self.output_bytes),
                 bytes(MAX_OUTPUT_BYTES)
             ));
         }
-        if !(self.memory_bytes <= MAX_MEMORY_BYTES) {
+        if !within(self.memory_bytes, MAX_MEMORY_BYTES) {
             past.push(format!(
                 "about {} of memory, past the limit of {}",
                 bytes(self.memory_bytes),

@@ -52,6 +52,13 @@ pub struct BifurcationArgs {
     /// Order in which the values are visited.
     #[arg(long, value_enum, default_value = "up")]
     pub direction: DirectionArg,
+    /// Ride metrics to compute per point instead of the verdict, comma separated:
+    /// `<seat>_<value>` (seat a-d or body; weighted_rms, vdv, mtvv, crest_factor) or
+    /// `<corner>_<value>` (fl, fr, rl, rr; dynamic_load_ratio, travel_rms, travel_peak,
+    /// airborne_fraction, longest_flight_s), e.g. `b_weighted_rms`. --param may then also be
+    /// `speed` (roads along the distance) or `road_gd` (an ISO 8608 profile's Gd(n0), m^3).
+    #[arg(long, value_name = "NAMES")]
+    pub metric: Option<String>,
 }
 
 /// Columns of `bifurcation.csv`.
@@ -72,9 +79,13 @@ fn header(names: &[&str]) -> Vec<String> {
 }
 
 pub fn run(args: &BifurcationArgs) -> Result<()> {
+    if let Some(metric) = &args.metric {
+        return super::ride_sweep::bifurcation(args, metric);
+    }
     let setup = args.sim.setup()?;
     check_param(&args.param, "--param")?;
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.sweep_vehicle()?;
+    args.sweep.require_coords()?;
     let coords = parse_coords(&args.sweep.coord, &vehicle)?;
     let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
     check_points(
@@ -314,7 +325,7 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> 
     let mut series: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); coords.len()];
     for_each_row(dir, "bifurcation.csv", &SAMPLES_HEADER, |cells| {
         if let Some(k) = coords.iter().position(|c| c == cells[1]) {
-            if seen[k] % stride == 0 {
+            if seen[k].is_multiple_of(stride) {
                 series[k].0.push(number(cells[0])?);
                 series[k].1.push(number(cells[2])?);
             }

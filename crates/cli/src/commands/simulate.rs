@@ -17,7 +17,8 @@ use ridechaos::limits::check_samples_per_period;
 use ridechaos::output::Output;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 
-/// Options of `simulate`.
+/// Options of `simulate`. The summary reports, per wheel, the fraction of the kept samples
+/// with the tyre off the road and the longest flight (under `--tyre-contact unilateral`).
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
@@ -45,7 +46,7 @@ const BYTES_PER_VALUE: f64 = 30.0;
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let setup = args.sim.setup()?;
-    let vehicle = setup.vehicle()?;
+    let vehicle = setup.vehicle_on_road()?;
     let coord = vehicle
         .index_of(&args.coord)
         .filter(|&i| i < vehicle.dof())
@@ -72,7 +73,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .chain(names.clone())
         .chain(accelerations)
         .collect();
-    let period = 1.0 / setup.params.freq;
+    // The forcing period, or 1 s on a road along the distance.
+    let period = ridechaos_core::simulation::time_scale(&vehicle);
     let mut work = setup.work(period, 0, 0);
     work.output_bytes =
         (setup.periods as f64 * samples as f64 + 1.0) * header.len() as f64 * BYTES_PER_VALUE;
@@ -120,7 +122,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         },
         |t| {
             steps += 1;
-            if steps % 1024 == 0 {
+            if steps.is_multiple_of(1024) {
                 progress.set((t / period) as u64);
             }
         },
@@ -162,6 +164,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ];
         multi_panel(&spec, 2, &panels)?;
     }
+    let dt = trajectory.period / samples as f64;
+    let contact =
+        super::ride::contact_summary(&vehicle, trajectory.times[0], dt, &trajectory.states);
     let final_state: Map<String, Value> = names
         .iter()
         .zip(&trajectory.final_state[..dim])
@@ -176,6 +181,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         print_json(&json!({
             "t_end": trajectory.t_end,
             "final_state": final_state,
+            "tyre_contact": setup.road.tyre_contact,
+            "contact": contact,
             "out": path,
             "elapsed_s": elapsed,
         }));
@@ -186,6 +193,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             vehicle.dof(),
             path.display()
         );
+        super::ride::print_contact(&contact);
     }
     Ok(())
 }
@@ -232,7 +240,7 @@ impl Thinned {
             self.high = Some(sample);
         }
         self.seen += 1;
-        if self.seen % self.stride == 0 {
+        if self.seen.is_multiple_of(self.stride) {
             self.flush();
         }
     }

@@ -1,18 +1,31 @@
 //! The nonlinear full-vehicle ride model with passengers (Fakhraei et al., Scientia Iranica B
 //! 24 (2017) 1051-1068): parameters, seats, road and equations of motion.
 
+mod contact;
 mod coords;
 mod lanes;
 mod model;
 mod params;
+mod ride;
+mod ride_sweep;
 mod road;
+mod roads;
 mod seats;
 mod sweep;
 mod trig;
 
+pub use contact::TyreContact;
 pub use coords::Coord;
-pub use model::{CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN};
+pub use model::{
+    CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN,
+};
 pub use params::{ParamError, ParamInfo, Params};
+pub use ride::{metric_names, CornerRide, RideReport, SeatRide, CORNER_NAMES};
+pub use ride_sweep::{RideOutcome, RideTask, RoadBuilder};
 pub use road::{Road, SineRoad, WheelInputs};
+pub use roads::{
+    AnyRoad, Event, EventShape, MeasuredProfile, Profile, ProfileError, RandomProfile,
+    RandomProfileSpec, TrackPoint, TrackRoad, Tracks, ISO8608_BAND, ISO8608_N0,
+};
 pub use seats::{Seat, Seats};
 pub use sweep::VehicleTask;
