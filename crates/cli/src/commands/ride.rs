@@ -25,46 +25,49 @@ pub struct RideArgs {
     pub figure: FigureArgs,
 }
 
-/// Contact loss per wheel: fraction of samples airborne, longest flight, number of flights.
-pub fn contact_summary<R: Road>(
-    vehicle: &FullVehicle<R>,
-    t0: f64,
-    dt: f64,
-    states: &[VehicleState],
-) -> Value {
-    let mut airborne = [0usize; 4];
-    let mut run = [0usize; 4];
-    let mut longest = [0usize; 4];
-    let mut flights = [0usize; 4];
-    for (i, y) in states.iter().enumerate() {
-        for (j, r) in vehicle
-            .corner_readings(t0 + i as f64 * dt, y)
-            .iter()
-            .enumerate()
-        {
+/// Contact loss per wheel (fraction of samples airborne, longest flight, number of
+/// flights), accumulated one sample at a time so that a streamed series needs no storing.
+#[derive(Debug, Clone, Default)]
+pub struct ContactTally {
+    samples: usize,
+    airborne: [usize; 4],
+    run: [usize; 4],
+    longest: [usize; 4],
+    flights: [usize; 4],
+}
+
+impl ContactTally {
+    /// Counts the sample `y` at time `t` (s).
+    pub fn push<R: Road>(&mut self, vehicle: &FullVehicle<R>, t: f64, y: &VehicleState) {
+        self.samples += 1;
+        for (j, r) in vehicle.corner_readings(t, y).iter().enumerate() {
             if r.airborne {
-                airborne[j] += 1;
-                flights[j] += usize::from(run[j] == 0);
-                run[j] += 1;
-                longest[j] = longest[j].max(run[j]);
+                self.airborne[j] += 1;
+                self.flights[j] += usize::from(self.run[j] == 0);
+                self.run[j] += 1;
+                self.longest[j] = self.longest[j].max(self.run[j]);
             } else {
-                run[j] = 0;
+                self.run[j] = 0;
             }
         }
     }
-    let n = states.len().max(1) as f64;
-    Value::Array(
-        (0..4)
-            .map(|j| {
-                json!({
-                    "corner": CORNER_NAMES[j],
-                    "airborne_fraction": airborne[j] as f64 / n,
-                    "longest_flight_s": longest[j] as f64 * dt,
-                    "flights": flights[j],
+
+    /// Per wheel: airborne fraction, longest flight (s, samples `dt` s apart), flights.
+    pub fn summary(&self, dt: f64) -> Value {
+        let n = self.samples.max(1) as f64;
+        Value::Array(
+            (0..4)
+                .map(|j| {
+                    json!({
+                        "corner": CORNER_NAMES[j],
+                        "airborne_fraction": self.airborne[j] as f64 / n,
+                        "longest_flight_s": self.longest[j] as f64 * dt,
+                        "flights": self.flights[j],
+                    })
                 })
-            })
-            .collect(),
-    )
+                .collect(),
+        )
+    }
 }
 
 /// One line per wheel that left the road.

@@ -95,6 +95,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut figure = Thinned::new(rows, FIGURE_SAMPLES);
     let mut row: Vec<f64> = Vec::with_capacity(header.len());
     let mut failure: Option<IoError> = None;
+    let mut contact = super::ride::ContactTally::default();
     let total_periods = setup.transient + setup.periods;
     let progress = Progress::bar(total_periods, 0, "periods", setup.json);
     let mut steps = 0u64;
@@ -112,6 +113,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 row.extend(vehicle.accelerations(t, y));
             }
             figure.push(t, y[coord], y[coord + dim / 2]);
+            contact.push(&vehicle, t, y);
             match csv.write_numbers(&row).and_then(|()| npy.write_row(&row)) {
                 Ok(()) => Control::Continue,
                 Err(e) => {
@@ -164,9 +166,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ];
         multi_panel(&spec, 2, &panels)?;
     }
-    let dt = trajectory.period / samples as f64;
-    let contact =
-        super::ride::contact_summary(&vehicle, trajectory.times[0], dt, &trajectory.states);
+    let contact = contact.summary(trajectory.period / samples as f64);
     let final_state: Map<String, Value> = names
         .iter()
         .zip(&trajectory.final_state[..dim])
