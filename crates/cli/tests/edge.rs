@@ -104,7 +104,7 @@ fn merge_refuses_an_out_that_is_or_holds_one_of_its_inputs() {
         fs::write(tmp.path().join(s).join("points.csv"), b"index\n").unwrap();
     }
     let out = run_in(tmp.path(), &["merge", "--out", "s1", "s1", "s2"]);
-    assert_refused(&out, &["--out s1", "one of the shard folders"]);
+    assert_refused(&out, &["--out s1 is the shard folder s1", "its own input"]);
     let out = run_in(tmp.path(), &["merge", "--out", ".", "s1", "s2"]);
     assert_refused(&out, &["holds the shard folder"]);
     assert_eq!(listing(&tmp.path().join("s1")), vec!["points.csv"]);

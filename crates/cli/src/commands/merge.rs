@@ -146,7 +146,7 @@ fn check_out_is_not_an_input(out: &Path, shards: &[PathBuf]) -> Result<()> {
         };
         if shard_real.starts_with(&out_real) {
             let how = if shard_real == out_real {
-                "is also one of the shard folders to merge"
+                "is the shard folder"
             } else {
                 "holds the shard folder"
             };
