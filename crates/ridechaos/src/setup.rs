@@ -233,9 +233,11 @@ impl Setup {
                 "this command needs the paper's periodic road; --road/--road-csv roads along the distance work with `simulate` and `ride`",
             ));
         }
-        Ok(Vehicle::new(&self.params, self.seats)
+        let mut vehicle = Vehicle::new(&self.params, self.seats)
             .map_err(|e| bad_input(e.to_string()))?
-            .with_tyre_contact(self.road.tyre_contact))
+            .with_tyre_contact(self.road.tyre_contact);
+        vehicle.tabulate_road_for(&self.integrator, f64::INFINITY);
+        Ok(vehicle)
     }
 
     /// The vehicle for a sweep, whose points build their own models on the paper's road
@@ -257,9 +259,12 @@ impl Setup {
             0.0
         };
         let road = self.road.build(&self.params, seconds)?;
-        Ok(FullVehicle::with_road(&self.params, self.seats, road, true)
+        let mut vehicle = FullVehicle::with_road(&self.params, self.seats, road, true)
             .map_err(|e| bad_input(e.to_string()))?
-            .with_tyre_contact(self.road.tyre_contact))
+            .with_tyre_contact(self.road.tyre_contact);
+        // Periodic roads only: a road along the distance keeps the direct evaluation.
+        vehicle.tabulate_road_for(&self.integrator, f64::INFINITY);
+        Ok(vehicle)
     }
 
     /// RK4 steps per period (the default sampling of time series).

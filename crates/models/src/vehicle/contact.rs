@@ -5,7 +5,6 @@
 //! and `F > 0` is tension (the road would pull the wheel down).
 
 use serde::Serialize;
-use wide::{f64x4, CmpLt};
 
 use super::model::Scalar;
 
@@ -47,15 +46,6 @@ impl TyreContact {
             TyreContact::Bilateral => force,
             TyreContact::Unilateral if force.re() < 0.0 => force,
             TyreContact::Unilateral => T::from(0.0),
-        }
-    }
-
-    /// [`TyreContact::transmitted`] for four tyres in SIMD lanes.
-    #[inline(always)]
-    pub(super) fn transmitted_lanes(self, force: f64x4) -> f64x4 {
-        match self {
-            TyreContact::Bilateral => force,
-            TyreContact::Unilateral => force.cmp_lt(f64x4::ZERO).blend(force, f64x4::ZERO),
         }
     }
 }

@@ -3,7 +3,8 @@
 
 mod contact;
 mod coords;
-mod lanes;
+mod ensemble;
+mod equations;
 mod model;
 mod params;
 mod ride;
@@ -16,13 +17,14 @@ mod trig;
 
 pub use contact::TyreContact;
 pub use coords::Coord;
+pub use ensemble::{simulate_vehicles, LaneWidth, VehicleEnsemble};
 pub use model::{
     CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN,
 };
 pub use params::{ParamError, ParamInfo, Params};
 pub use ride::{metric_names, CornerRide, RideReport, SeatRide, CORNER_NAMES};
 pub use ride_sweep::{RideOutcome, RideTask, RoadBuilder};
-pub use road::{Road, SineRoad, WheelInputs};
+pub use road::{Road, RoadTable, SineRoad, WheelInputs};
 pub use roads::{
     AnyRoad, Event, EventShape, MeasuredProfile, Profile, ProfileError, RandomProfile,
     RandomProfileSpec, TrackPoint, TrackRoad, Tracks, ISO8608_BAND, ISO8608_N0,

@@ -1,13 +1,16 @@
 //! The vehicle computed at one point of a sweep: the base parameters with the swept ones
-//! set, simulated from the start state and classified.
+//! set, simulated from the start state and classified. Independent points are simulated
+//! several at a time in SIMD lanes, with the bytes each gives alone.
 
 use ridechaos_core::analysis::classify::{
     classify_trajectory, Classification, ClassifySettings, Indicators, Verdict,
 };
-use ridechaos_core::simulation::simulate_from;
+use ridechaos_core::simulation::{simulate_from, Trajectory, Window};
 use ridechaos_core::sweep::{Cell as MapCell, Point, PointOutcome, PointSettings, PointTask};
+use ridechaos_core::IntegrationError;
 
 use super::coords::Coord;
+use super::ensemble::{simulate_vehicles, LaneWidth};
 use super::{ParamError, Params, Seats, Vehicle, VehicleState, STATE_LEN};
 
 /// The vehicle computed at one point: the base parameters with the swept ones set.
@@ -46,23 +49,94 @@ impl VehicleTask {
         }
     }
 
+    /// The vehicle at `values` (one per swept name), its road tabulated for the integrator.
+    fn vehicle(&self, values: &[f64]) -> Result<Vehicle, ParamError> {
+        let mut params = self.base;
+        for (name, &value) in self.names.iter().zip(values) {
+            params.set(name, value)?;
+        }
+        let mut vehicle = Vehicle::new(&params, self.seats)?;
+        vehicle.tabulate_road_for(&self.settings.integrator, self.settings.max_step);
+        Ok(vehicle)
+    }
+
+    fn window(&self, vehicle: &Vehicle) -> Window {
+        self.settings.window(1.0 / vehicle.params().freq)
+    }
+
     /// Simulate and classify at `values` (one per swept name) from `start`.
     pub fn compute(
         &self,
         values: &[f64],
         start: &VehicleState,
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
-        let mut params = self.base;
-        for (name, &value) in self.names.iter().zip(values) {
-            params.set(name, value)?;
+        let vehicle = self.vehicle(values)?;
+        let window = self.window(&vehicle);
+        let trajectory = simulate_from(&vehicle, &self.settings.integrator, 0.0, *start, &window);
+        Ok(self.outcome(&vehicle, &window, trajectory))
+    }
+
+    /// As [`VehicleTask::compute`] at every point of `values`, each from `start`: the
+    /// simulations run side by side in SIMD lanes, with the same results.
+    pub fn compute_batch(
+        &self,
+        values: &[Vec<f64>],
+        start: &VehicleState,
+    ) -> Vec<Result<(PointOutcome, VehicleState), ParamError>> {
+        let vehicles: Vec<Result<Vehicle, ParamError>> =
+            values.iter().map(|v| self.vehicle(v)).collect();
+        let mut results = Vec::with_capacity(values.len());
+        let mut next = 0;
+        while next < vehicles.len() {
+            // A run of buildable points that share their window.
+            let window = match &vehicles[next] {
+                Ok(v) => self.window(v),
+                Err(e) => {
+                    results.push(Err(e.clone()));
+                    next += 1;
+                    continue;
+                }
+            };
+            let mut end = next;
+            while end < vehicles.len()
+                && vehicles[end]
+                    .as_ref()
+                    .is_ok_and(|v| self.window(v) == window)
+            {
+                end += 1;
+            }
+            let group: Vec<Vehicle> = vehicles[next..end]
+                .iter()
+                .filter_map(|v| v.as_ref().ok().cloned())
+                .collect();
+            let starts = vec![*start; group.len()];
+            let trajectories = simulate_vehicles(
+                &group,
+                &self.settings.integrator,
+                &starts,
+                &window,
+                LaneWidth::native(),
+            );
+            for (vehicle, trajectory) in group.iter().zip(trajectories) {
+                results.push(Ok(self.outcome(vehicle, &window, trajectory)));
+            }
+            next = end;
         }
-        let vehicle = Vehicle::new(&params, self.seats)?;
-        let window = self.settings.window(1.0 / params.freq);
+        results
+    }
+
+    /// Classify a simulated point.
+    fn outcome(
+        &self,
+        vehicle: &Vehicle,
+        window: &Window,
+        trajectory: Result<Trajectory<VehicleState>, IntegrationError>,
+    ) -> (PointOutcome, VehicleState) {
         let integrator = &self.settings.integrator;
         let diverged = || (PointOutcome::diverged(self.coords.len()), [0.0; STATE_LEN]);
-        let trajectory = match simulate_from(&vehicle, integrator, 0.0, *start, &window) {
+        let trajectory = match trajectory {
             Ok(t) => t,
-            Err(_) => return Ok(diverged()),
+            Err(_) => return diverged(),
         };
         let indicators = Indicators {
             lyapunov: self.settings.lyapunov,
@@ -73,15 +147,15 @@ impl VehicleTask {
         let points = trajectory.section.len();
         settings.period.k_max = settings.period.k_max.min(points / 2).max(1);
         let c: Classification = classify_trajectory(
-            &vehicle,
+            vehicle,
             integrator,
             &trajectory,
-            &window,
+            window,
             &settings,
             indicators,
         );
         if c.verdict == Verdict::Diverged {
-            return Ok(diverged());
+            return diverged();
         }
         let section = self
             .coords
@@ -113,7 +187,7 @@ impl VehicleTask {
             section,
             amplitude,
         };
-        Ok((outcome, trajectory.final_state))
+        (outcome, trajectory.final_state)
     }
 }
 
@@ -129,6 +203,19 @@ impl PointTask<Point> for VehicleTask {
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
         self.compute(&[point.value], start)
     }
+
+    fn batch_size(&self) -> usize {
+        LaneWidth::native().lanes()
+    }
+
+    fn run_batch(
+        &self,
+        points: &[Point],
+        start: &VehicleState,
+    ) -> Vec<Result<(PointOutcome, VehicleState), ParamError>> {
+        let values: Vec<Vec<f64>> = points.iter().map(|p| vec![p.value]).collect();
+        self.compute_batch(&values, start)
+    }
 }
 
 impl PointTask<MapCell> for VehicleTask {
@@ -142,5 +229,21 @@ impl PointTask<MapCell> for VehicleTask {
         start: &VehicleState,
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
         self.compute(&[cell.row_value, cell.col_value], start)
+    }
+
+    fn batch_size(&self) -> usize {
+        LaneWidth::native().lanes()
+    }
+
+    fn run_batch(
+        &self,
+        cells: &[MapCell],
+        start: &VehicleState,
+    ) -> Vec<Result<(PointOutcome, VehicleState), ParamError>> {
+        let values: Vec<Vec<f64>> = cells
+            .iter()
+            .map(|c| vec![c.row_value, c.col_value])
+            .collect();
+        self.compute_batch(&values, start)
     }
 }
