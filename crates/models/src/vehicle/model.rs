@@ -352,9 +352,19 @@ impl<R: Road> FullVehicle<R> {
 
     /// Tabulate the road's inputs at the stage times of RK4 with `steps_per_period` steps
     /// per forcing period (step ends and midpoints), when the road is periodic; returns
-    /// whether it did. Every other time still evaluates the road directly.
+    /// whether it did (not beyond 2^18 stages). Every other time still evaluates the road
+    /// directly.
     pub fn tabulate_road(&mut self, steps_per_period: u64) -> bool {
-        let stages = usize::try_from(steps_per_period.saturating_mul(2)).unwrap_or(0);
+        // A table larger than this would cost more memory than it saves time (and could not
+        // be allocated for absurd step counts): the road is then evaluated directly, which
+        // gives the same values.
+        const MAX_STAGES: u64 = 1 << 18;
+        let stages = steps_per_period.saturating_mul(2);
+        if stages > MAX_STAGES {
+            self.road_table = None;
+            return false;
+        }
+        let stages = usize::try_from(stages).unwrap_or(0);
         self.road_table = RoadTable::new(&self.road, stages);
         self.road_table.is_some()
     }
