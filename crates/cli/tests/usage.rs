@@ -72,7 +72,7 @@ fn every_example_configuration_is_valid() {
                 "--transient",
                 "5",
                 "--periods",
-                "10",
+                "200",
                 "--no-lyapunov",
             ]);
             assert!(text.contains("verdict:"), "{config}: {text}");
@@ -93,7 +93,7 @@ fn classify_says_which_model_parameters_and_window_it_used() {
         "--transient",
         "20",
         "--periods",
-        "30",
+        "200",
         "--no-lyapunov",
     ]);
     let mut lines = text.lines();
@@ -103,7 +103,9 @@ fn classify_says_which_model_parameters_and_window_it_used() {
     );
     assert_eq!(
         lines.next(),
-        Some("window: 20 periods discarded, 30 kept (T = 0.3125 s), RK4 with 200 steps per period")
+        Some(
+            "window: 20 periods discarded, 200 kept (T = 0.3125 s), RK4 with 200 steps per period"
+        )
     );
 }
 

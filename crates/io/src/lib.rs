@@ -23,7 +23,7 @@
 //! let mut manifest = Manifest::new(
 //!     "ridechaos",
 //!     env!("CARGO_PKG_VERSION"),
-//!     std::env::args().collect(),
+//!     ridechaos_io::command_line(),
 //!     json!({"freq": 1.2}),
 //!     vec!["b".into(), "a".into(), "c".into(), "d".into()],
 //!     json!({"method": "rk4"}),
@@ -51,6 +51,7 @@
 
 mod csv;
 mod error;
+mod lock;
 mod manifest;
 mod npy;
 mod output_dir;
@@ -58,9 +59,12 @@ pub mod staging;
 
 pub use crate::csv::{format_f64, parse_csv, parse_f64, read_csv, Cell, CsvTable, CsvWriter};
 pub use crate::error::{IoError, Result};
+pub use crate::lock::{FolderLock, LockState, LOCK_FILE};
 pub use crate::manifest::{
-    fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
+    command_line, fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
 };
-pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray};
-pub use crate::output_dir::{write_atomic, OutputDir};
+pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray, NpyWriter};
+pub use crate::output_dir::{
+    check_replaceable, remove_stale_staging, write_atomic, OutputDir, Replace,
+};
 pub use crate::staging::{FileSpec, ManifestInfo, Part, PartSink, Rows, Staging, Val};

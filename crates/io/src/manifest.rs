@@ -64,6 +64,15 @@ impl Default for Fnv1a64 {
     }
 }
 
+/// The command line of this process as given, for manifests: arguments that are not valid
+/// UTF-8 (paths on Unix may be any bytes) are recorded lossily, with U+FFFD for the invalid
+/// bytes, never a panic.
+pub fn command_line() -> Vec<String> {
+    std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect()
+}
+
 /// One file of an output folder.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

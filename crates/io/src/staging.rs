@@ -28,7 +28,7 @@ use std::time::Instant;
 use ridechaos_core::sweep::{Resume, RunControl, SweepSink};
 use serde_json::{json, Value};
 
-use crate::{Cell, CsvWriter, IoError, Manifest, Result};
+use crate::{Cell, CsvWriter, FolderLock, IoError, Manifest, Replace, Result};
 
 /// Hidden file in the staging folder that records the settings of the run.
 const IDENTITY_FILE: &str = ".sweep.json";
@@ -79,11 +79,13 @@ pub struct FileSpec {
     pub header: Vec<String>,
 }
 
-/// The staging folder of a sweep (see the module docs).
+/// The staging folder of a sweep (see the module docs), locked for as long as it is open.
 pub struct Staging {
     path: PathBuf,
     final_path: PathBuf,
+    replace: Replace,
     started: Instant,
+    _lock: FolderLock,
 }
 
 fn split_path(path: &Path) -> Result<(PathBuf, String)> {
@@ -99,30 +101,66 @@ fn split_path(path: &Path) -> Result<(PathBuf, String)> {
     Ok((parent, name))
 }
 
-/// The keys of two JSON objects whose values differ.
-fn differing_keys(old: &Value, new: &Value) -> Vec<String> {
-    let (Some(a), Some(b)) = (old.as_object(), new.as_object()) else {
-        return vec!["(all)".into()];
-    };
-    let mut keys: Vec<String> = a
-        .keys()
-        .chain(b.keys())
-        .filter(|k| a.get(*k) != b.get(*k))
-        .cloned()
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys
+/// Every setting (as a dotted path to a leaf of the JSON objects, e.g.
+/// `point.kept_periods`) whose value differs between `old` and `new`, with both values.
+fn differing_settings(old: &Value, new: &Value) -> Vec<String> {
+    fn walk(prefix: &str, old: Option<&Value>, new: Option<&Value>, out: &mut Vec<String>) {
+        match (old, new) {
+            (Some(Value::Object(a)), Some(Value::Object(b))) => {
+                let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let path = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&path, a.get(k), b.get(k), out);
+                }
+            }
+            (a, b) if a != b => {
+                let show = |v: Option<&Value>| v.map_or("(none)".to_string(), Value::to_string);
+                out.push(format!(
+                    "{}: {} in the unfinished run, {} now",
+                    if prefix.is_empty() {
+                        "(settings)"
+                    } else {
+                        prefix
+                    },
+                    show(a),
+                    show(b)
+                ));
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk("", Some(old), Some(new), &mut out);
+    out
+}
+
+/// Whether `final_path` holds a finished sweep of exactly these settings: its manifest
+/// records `identity` as its sweep settings.
+pub fn is_finished(final_path: &Path, identity: &Value) -> bool {
+    crate::read_manifest(final_path.join(crate::MANIFEST_FILE))
+        .is_ok_and(|m| m.extra.get("sweep") == Some(identity))
 }
 
 impl Staging {
     /// Open the staging folder of `out` (default `out/<command>`). `identity` holds every
     /// setting that shapes the results; a resumed run must match it.
+    ///
+    /// The staging folder is locked ([`FolderLock`]): while another process writes it, the
+    /// run is refused with that process's id. An existing `--out` is replaced at the end only
+    /// if `replace` allows it (see [`Replace`]); that is checked here, before any work, and
+    /// again at the commit.
     pub fn open(
         out: Option<&Path>,
         command: &str,
         identity: &Value,
         resume: bool,
+        replace: Replace,
     ) -> Result<Staging> {
         let final_path = out.map_or_else(|| PathBuf::from("out").join(command), Path::to_path_buf);
         if out.is_none() {
@@ -146,6 +184,7 @@ impl Staging {
                 parent.display()
             )));
         }
+        crate::check_replaceable(&final_path, replace)?;
         let path = parent.join(format!(".{name}.partial"));
         let text = format!(
             "{}\n",
@@ -155,6 +194,12 @@ impl Staging {
             })?
         );
         let existed = path.is_dir();
+        // Taken before anything is read, so that a run still writing is never disturbed.
+        let mut early_lock = if existed {
+            Some(FolderLock::acquire(&path)?)
+        } else {
+            None
+        };
         if existed && !resume {
             return Err(refused(format!(
                 "{} holds an unfinished run for --out {}: pass --resume to continue it, or \
@@ -171,28 +216,37 @@ impl Staging {
                     let old: Value = serde_json::from_str(&old).unwrap_or(Value::Null);
                     return Err(refused(format!(
                         "--resume: the unfinished run in {} was started with other settings \
-                         (differing: {}); rerun with the same arguments, or delete that folder \
-                         to start over",
+                         ({}); rerun with the same arguments, or delete that folder to start \
+                         over",
                         path.display(),
-                        differing_keys(&old, identity).join(", ")
+                        differing_settings(&old, identity).join("; ")
                     )));
                 }
                 // No record of its settings: nothing in it can be trusted.
-                Err(_) => fs::remove_dir_all(&path).map_err(|source| IoError::Remove {
-                    path: path.clone(),
-                    source,
-                })?,
+                Err(_) => {
+                    early_lock = None;
+                    fs::remove_dir_all(&path).map_err(|source| IoError::Remove {
+                        path: path.clone(),
+                        source,
+                    })?
+                }
             }
         }
         crate::OutputDir::open_resumable(&path)
             .map_err(|e| refused(format!("--out {}: {e}", final_path.display())))?;
+        let lock = match early_lock {
+            Some(lock) if resumed => lock,
+            _ => FolderLock::acquire(&path)?,
+        };
         if !resumed {
             crate::write_atomic(path.join(IDENTITY_FILE), text.as_bytes())?;
         }
         Ok(Staging {
             path,
             final_path,
+            replace,
             started: Instant::now(),
+            _lock: lock,
         })
     }
 
@@ -299,29 +353,38 @@ impl Staging {
     /// Write `name` as the header and the rows of every part's file `name`, in the order
     /// of `parts`.
     pub fn assemble(&self, name: &str, header: &[String], parts: &[&str]) -> Result<()> {
-        let mut bytes = Vec::new();
-        let mut head = String::new();
-        for (i, h) in header.iter().enumerate() {
-            if i > 0 {
-                head.push(',');
-            }
-            head.push_str(h);
-        }
-        head.push('\n');
-        bytes.extend_from_slice(head.as_bytes());
+        use std::io::{BufRead, BufReader, BufWriter};
+        // Streamed part by part into a hidden file renamed into place at the end, so the
+        // file is absent or complete and memory does not grow with the sweep.
+        let target = self.path.join(name);
+        let tmp = self.path.join(format!(".{name}.assembling"));
+        let write_err = |source| IoError::Write {
+            path: target.clone(),
+            source,
+        };
+        let mut out = BufWriter::new(File::create(&tmp).map_err(write_err)?);
+        out.write_all(format!("{}\n", header.join(",")).as_bytes())
+            .map_err(write_err)?;
         for part in parts {
             let path = self.part_file(part, name);
-            let data = fs::read(&path).map_err(|source| IoError::Read {
+            let read_err = |source| IoError::Read {
                 path: path.clone(),
                 source,
-            })?;
-            let body = data
-                .iter()
-                .position(|&b| b == b'\n')
-                .map_or(&data[data.len()..], |i| &data[i + 1..]);
-            bytes.extend_from_slice(body);
+            };
+            let mut reader = BufReader::new(File::open(&path).map_err(read_err)?);
+            let mut first = Vec::new();
+            reader.read_until(b'\n', &mut first).map_err(read_err)?;
+            if first.last() == Some(&b'\n') {
+                std::io::copy(&mut reader, &mut out).map_err(write_err)?;
+            }
         }
-        crate::write_atomic(self.path.join(name), &bytes)?;
+        let file = out.into_inner().map_err(|e| write_err(e.into_error()))?;
+        file.sync_all().map_err(write_err)?;
+        fs::rename(&tmp, &target).map_err(|source| IoError::Rename {
+            from: tmp.clone(),
+            to: target.clone(),
+            source,
+        })?;
         Ok(())
     }
 
@@ -345,6 +408,7 @@ impl Staging {
 
     /// Write the manifest and make the folder appear at `--out`.
     pub fn commit(self, manifest: ManifestInfo) -> Result<PathBuf> {
+        crate::check_replaceable(&self.final_path, self.replace)?;
         self.remove_hidden()?;
         write_manifest(&self.path, manifest, self.elapsed_s())?;
         replace_dir(&self.path, &self.final_path)?;
@@ -370,7 +434,7 @@ pub fn write_manifest(dir: &Path, info: ManifestInfo, elapsed_s: f64) -> Result<
     let mut manifest = Manifest::new(
         "ridechaos",
         env!("CARGO_PKG_VERSION"),
-        std::env::args().collect(),
+        crate::command_line(),
         info.parameters,
         info.seats,
         info.integrator,

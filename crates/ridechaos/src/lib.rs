@@ -89,6 +89,7 @@
 
 pub mod continuation;
 pub mod error;
+pub mod limits;
 pub mod output;
 pub mod reproduce;
 pub mod road;
@@ -99,6 +100,7 @@ pub mod system;
 pub use error::{bad_input, is_bad_input, BadInput};
 pub use ridechaos_core as core;
 pub use ridechaos_io as io;
+pub use ridechaos_io::command_line;
 pub use ridechaos_models as models;
 pub use ridechaos_plot as plot;
 

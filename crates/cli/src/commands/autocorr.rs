@@ -12,6 +12,7 @@ use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use ridechaos::output::Output;
 use ridechaos::system::{with_system, Analysis, Model};
 
@@ -58,9 +59,19 @@ impl Analysis for Autocorr<'_> {
         let args = self.0;
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
-        if spp == 0 {
-            return Err(bad_input("--samples-per-period must be at least 1"));
-        }
+        check_samples_per_period(spp, 1)?;
+        check_kept(
+            model.setup.periods,
+            &[Need::one_period("an autocorrelation")],
+        )?;
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            1.0,
+            &format!("--samples-per-period {spp}"),
+        )?;
         if !(args.threshold > 0.0 && args.threshold < 1.0) {
             return Err(bad_input(format!(
                 "--threshold {}: must lie in (0, 1)",
@@ -78,7 +89,7 @@ impl Analysis for Autocorr<'_> {
             )));
         }
         let max_lag = ((max_lag_s / dt).round() as usize).clamp(1, samples - 1);
-        let output = Output::begin(args.sim.out.as_deref(), "autocorr")?;
+        let output = Output::begin_for(&args.sim.options(), "autocorr")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -8,17 +8,17 @@
 use anyhow::{anyhow, Result};
 use clap::Args;
 use ridechaos_core::sweep::{GridOptions, Parallelism, Point, Sweep, SweepMode};
-use ridechaos_models::vehicle::STATE_LEN;
+use ridechaos_models::vehicle::{Params, STATE_LEN};
 use serde_json::json;
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
+use ridechaos::limits::check_sweep_work;
 use ridechaos::sweep::{build_grid, check_param, check_points, parse_coords, period_val};
 use ridechaos_core::sweep::PointOutcome;
-use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
 
 /// Options of `bifurcation`.
@@ -98,6 +98,11 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         .map_err(|e| bad_input(e.to_string()))?;
     let max_step = args.sweep.max_step(f64::INFINITY)?;
     let settings = setup.point_settings(max_step, args.sweep.lyapunov, 0.0, 0.0);
+    let periods_s = forcing_periods(
+        &setup.params,
+        &[(&args.param, grid.from()), (&args.param, grid.last())],
+    );
+    check_sweep_work(&setup, &settings, &periods_s, sweep.total(), coords.len())?;
     let identity = json!({
         "command": "bifurcation",
         "param": args.param,
@@ -110,12 +115,10 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(
-        args.sim.out.as_deref(),
-        "bifurcation",
-        &identity,
-        args.sweep.resume,
-    )?;
+    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "bifurcation", &identity)?
+    else {
+        return Ok(());
+    };
     let task = VehicleTask::new(
         setup.params,
         setup.seats,
@@ -162,7 +165,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
     let elapsed = staging.elapsed_s();
     let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
-        print_json(&json!({
+        ridechaos::output::print_json(&json!({
             "points": summary["points"],
             "out": out,
             "elapsed_s": elapsed,
@@ -179,6 +182,21 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
     Ok(())
 }
 
+/// The forcing period (s) with each assignment of `values` set on `base` (for estimates: the
+/// extremes of a grid).
+pub fn forcing_periods(base: &Params, values: &[(&str, f64)]) -> Vec<f64> {
+    values
+        .iter()
+        .map(|&(name, value)| {
+            let mut p = *base;
+            match p.set(name, value) {
+                Ok(()) => 1.0 / p.freq,
+                Err(_) => 1.0 / base.freq,
+            }
+        })
+        .collect()
+}
+
 /// The rows of one point: its samples, then its verdict.
 fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
     let samples = coords
@@ -193,7 +211,7 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
     let verdict = vec![vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
-        Val::Text(o.verdict.name().to_string()),
+        Val::Text(o.verdict_name().to_string()),
         period_val(o),
         Val::opt(o.mle_per_s),
         Val::opt(o.zero_one_k),

@@ -16,7 +16,8 @@ use serde_json::{json, Value};
 use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
-use crate::bad_input;
+use crate::progress::Progress;
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use ridechaos::output::Output;
 use ridechaos::system::{with_system, Analysis, Model, Rate};
 
@@ -72,11 +73,34 @@ impl Analysis for Classify<'_> {
         let started = Instant::now();
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
-        if spp < 2 {
-            return Err(bad_input("--samples-per-period must be at least 2"));
-        }
+        check_samples_per_period(spp, 2)?;
+        // The exponent decides between quasi-periodic and chaotic when computed; without
+        // it, the 0-1 test must be able to run.
+        let needs = if args.no_lyapunov {
+            vec![Need::classifier_periods(), Need::zero_one_test()]
+        } else {
+            vec![Need::classifier_periods(), Need::lyapunov_blocks(1)]
+        };
+        check_kept(model.setup.periods, &needs)?;
+        // The exponent integrates the kept window again with a tangent vector (about three
+        // times the cost of a step of the state alone).
+        let kept_share = model.setup.periods as f64
+            / (model.setup.transient as f64 + model.setup.periods as f64).max(1.0);
+        let cost = if args.no_lyapunov {
+            1.0
+        } else {
+            1.0 + 3.0 * kept_share
+        };
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            cost,
+            &format!("--samples-per-period {spp}"),
+        )?;
         let output = match &args.sim.out {
-            Some(dir) => Some(Output::begin(Some(dir), "classify")?),
+            Some(_) => Some(Output::begin_for(&args.sim.options(), "classify")?),
             None => None,
         };
         let settings = ClassifySettings {
@@ -92,6 +116,19 @@ impl Analysis for Classify<'_> {
             spectrum: true,
         };
         let window = model.window(spp);
+        let progress = Progress::spinner(
+            &format!(
+                "classifying: {} + {} periods{}",
+                model.setup.transient,
+                model.setup.periods,
+                if args.no_lyapunov {
+                    ""
+                } else {
+                    ", then the exponent"
+                }
+            ),
+            model.setup.json,
+        );
         let trajectory = simulate(&model.system, &model.setup.integrator, model.y0, &window);
         let classification = match &trajectory {
             Ok(tr) => classify_trajectory(
@@ -104,6 +141,7 @@ impl Analysis for Classify<'_> {
             ),
             Err(e) => Classification::diverged(e),
         };
+        progress.finish();
         let mut summary = serde_json::to_value(&classification)?;
 
         let mut path = None;
@@ -237,7 +275,7 @@ fn print_summary(coord: &str, c: &Classification) {
         println!("rotation number: {r:.6} turns per period");
     }
     if let Some(t) = e.diverged_at {
-        println!("diverged at t = {t} s");
+        println!("diverged at t = {} s", ridechaos::limits::num(t));
     }
     for note in &e.notes {
         println!("note: {note}");

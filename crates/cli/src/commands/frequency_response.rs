@@ -21,9 +21,10 @@ use crate::args::SimArgs;
 use crate::args::SweepArgs;
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
+use ridechaos::limits::check_sweep_work;
 use ridechaos::sweep::{build_grid, check_points, config_sets, parse_coords, period_val};
 use ridechaos_core::sweep::PointOutcome;
-use ridechaos_io::{FileSpec, Part, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, Part, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
 
 /// Which sweeps (`--direction`).
@@ -153,6 +154,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         Sweeps::Down => vec![Direction::Down],
         Sweeps::Both => vec![Direction::Up, Direction::Down],
     };
+    let total_points = grid.len() * directions.len();
     let sweeps = directions
         .iter()
         .map(|&d| {
@@ -168,6 +170,13 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         args.min_transient_s,
         args.min_window_s,
     );
+    check_sweep_work(
+        &setup,
+        &settings,
+        &[1.0 / grid.from(), 1.0 / grid.last()],
+        total_points,
+        0,
+    )?;
     let identity = json!({
         "command": "frequency-response",
         "param": "freq",
@@ -181,12 +190,15 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(
-        args.sim.out.as_deref(),
+    let Some(staging) = super::open_sweep(
+        &args.sim,
+        args.sweep.resume,
         "frequency_response",
         &identity,
-        args.sweep.resume,
-    )?;
+    )?
+    else {
+        return Ok(());
+    };
     let task = VehicleTask::new(
         setup.params,
         setup.seats,
@@ -309,7 +321,7 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
         Val::Num(p.index as f64),
         Val::Num(p.value),
         dir(),
-        Val::Text(o.verdict.name().to_string()),
+        Val::Text(o.verdict_name().to_string()),
         period_val(o),
         Val::opt(o.mle_per_s),
     ]];

@@ -15,12 +15,14 @@ use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
+use crate::commands::bifurcation::forcing_periods;
 use crate::progress::{report_stopped, Bar};
+use ridechaos::limits::check_sweep_work;
 use ridechaos::sweep::{
     build_grid, check_param, check_points, parse_coords, period_val, MAX_SWEEP_POINTS,
 };
 use ridechaos_core::sweep::PointOutcome;
-use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, PartSink, Rows, Val};
 use ridechaos_models::vehicle::VehicleTask;
 
 /// Options of `map`.
@@ -131,6 +133,16 @@ pub fn run(args: &MapArgs) -> Result<()> {
         .with_shard(shard);
     let max_step = args.sweep.max_step(f64::INFINITY)?;
     let settings = setup.point_settings(max_step, args.sweep.lyapunov, 0.0, 0.0);
+    let periods_s = forcing_periods(
+        &setup.params,
+        &[
+            (&args.param, rows.from()),
+            (&args.param, rows.last()),
+            (&args.param2, cols.from()),
+            (&args.param2, cols.last()),
+        ],
+    );
+    check_sweep_work(&setup, &settings, &periods_s, grid.len(), 0)?;
     let names: Vec<String> = coords.iter().map(|c| c.name.clone()).collect();
     let identity = json!({
         "command": "map",
@@ -146,7 +158,9 @@ pub fn run(args: &MapArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(args.sim.out.as_deref(), "map", &identity, args.sweep.resume)?;
+    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "map", &identity)? else {
+        return Ok(());
+    };
     let task = VehicleTask::new(
         setup.params,
         setup.seats,
@@ -207,7 +221,7 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
         Val::Num(c.col as f64),
         Val::Num(c.row_value),
         Val::Num(c.col_value),
-        Val::Text(o.verdict.name().to_string()),
+        Val::Text(o.verdict_name().to_string()),
         period_val(o),
     ];
     row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));

@@ -12,6 +12,7 @@ use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use ridechaos::output::Output;
 use ridechaos::system::{with_system, Analysis, Model, SystemName};
 
@@ -60,14 +61,21 @@ impl Analysis for Modes<'_> {
     ) -> Result<()> {
         let args = self.0;
         let spp = args.samples_per_period;
-        if spp == 0 {
-            return Err(bad_input("--samples-per-period must be at least 1"));
-        }
+        check_samples_per_period(spp, 1)?;
+        check_kept(model.setup.periods, &[Need::one_period("the modes")])?;
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            1.0,
+            &format!("--samples-per-period {spp}"),
+        )?;
         let indices: Vec<usize> = MODES
             .iter()
             .map(|(name, _)| model.coord(Some(name)))
             .collect::<Result<_>>()?;
-        let output = Output::begin(args.sim.out.as_deref(), "modes")?;
+        let output = Output::begin_for(&args.sim.options(), "modes")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -13,6 +13,7 @@ use serde_json::{json, Value};
 use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
+use ridechaos::limits::{check_kept, check_series_work, Need};
 use ridechaos::output::Output;
 use ridechaos::system::{with_system, Analysis, Model};
 
@@ -124,7 +125,12 @@ impl Analysis for Poincare<'_> {
             }
             None => None,
         };
-        let output = Output::begin(args.sim.out.as_deref(), "poincare")?;
+        check_kept(
+            model.setup.periods,
+            &[Need::one_period("a Poincare section")],
+        )?;
+        check_series_work(&model.setup, model.period(), 1, N, 1.0, "")?;
+        let output = Output::begin_for(&args.sim.options(), "poincare")?;
         let (section_times, section, period) = match plane {
             Some((index, level)) => hyperplane_section(&model, index, level, args.crossing.into())?,
             None => {
@@ -137,6 +143,17 @@ impl Analysis for Poincare<'_> {
                 (t.section_times, t.section, t.period)
             }
         };
+        if let (Some((index, level)), true) = (plane, section.is_empty()) {
+            return Err(crate::bad_input(format!(
+                "--plane {}={}: the motion never crossed this plane ({} crossings) in the \
+                 {} kept periods; choose a level inside the range of {}, or raise --periods",
+                model.names[index],
+                ridechaos::limits::num(level),
+                format!("{:?}", args.crossing).to_lowercase(),
+                model.setup.periods,
+                model.names[index]
+            )));
+        }
         let dim = model.dim();
         let header: Vec<String> = ["n", "t"]
             .iter()

@@ -15,7 +15,7 @@ use ridechaos_core::simulation::Window;
 use ridechaos_core::sweep::{
     Cell, Grid2, GridOptions, MapSweep, Parallelism, Point, Sweep, SweepMode,
 };
-use ridechaos_io::{FileSpec, PartSink, Rows, Staging, Val};
+use ridechaos_io::{FileSpec, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{metric_names, AnyRoad, Params, RideOutcome, RideTask, STATE_LEN};
 use ridechaos_plot::{
     multi_panel, Axes, Colormap, Curve, FigureSpec, Heatmap, HeatmapValues, Panel,
@@ -161,12 +161,10 @@ pub fn bifurcation(args: &BifurcationArgs, metric: &str) -> Result<()> {
         "window": window(&setup),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(
-        args.sim.out.as_deref(),
-        "bifurcation",
-        &identity,
-        args.sweep.resume,
-    )?;
+    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "bifurcation", &identity)?
+    else {
+        return Ok(());
+    };
     let build = |p: &Params, extra: &[(String, f64)]| -> Result<AnyRoad, String> {
         setup.road.build_swept(p, extra, seconds)
     };
@@ -307,7 +305,9 @@ pub fn map(args: &MapArgs, metric: &str) -> Result<()> {
         "window": window(&setup),
         "shard": shard.to_string(),
     });
-    let staging = Staging::open(args.sim.out.as_deref(), "map", &identity, args.sweep.resume)?;
+    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "map", &identity)? else {
+        return Ok(());
+    };
     let build = |p: &Params, extra: &[(String, f64)]| -> Result<AnyRoad, String> {
         setup.road.build_swept(p, extra, seconds)
     };

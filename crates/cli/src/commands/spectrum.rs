@@ -14,6 +14,7 @@ use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
+use ridechaos::limits::{check_kept, check_samples_per_period, check_series_work, Need};
 use ridechaos::output::Output;
 use ridechaos::system::{with_system, Analysis, Model};
 
@@ -78,9 +79,16 @@ impl Analysis for Spectrum<'_> {
         let args = self.0;
         let coord = model.coord(args.coord.as_deref())?;
         let spp = args.samples_per_period;
-        if spp < 2 {
-            return Err(bad_input("--samples-per-period must be at least 2"));
-        }
+        check_samples_per_period(spp, 2)?;
+        check_kept(model.setup.periods, &[Need::one_period("a spectrum")])?;
+        check_series_work(
+            &model.setup,
+            model.period(),
+            spp,
+            N,
+            1.0,
+            &format!("--samples-per-period {spp}"),
+        )?;
         if let Some(hz) = args.figure_max_hz {
             if !(hz.is_finite() && hz > 0.0) {
                 return Err(bad_input(format!("--figure-max-hz {hz}: must be positive")));
@@ -96,7 +104,7 @@ impl Analysis for Spectrum<'_> {
                 "the spectrum needs at least 16 samples (have {segment}): raise --periods, --samples-per-period or --segment"
             )));
         }
-        let output = Output::begin(args.sim.out.as_deref(), "spectrum")?;
+        let output = Output::begin_for(&args.sim.options(), "spectrum")?;
         let trajectory = simulate(
             &model.system,
             &model.setup.integrator,

@@ -216,10 +216,14 @@ fn finish(method: &'static str, growth: Growth, period: f64) -> LyapunovExponent
     }
 }
 
+/// Blocks behind the block estimate of an exponent: it needs at least
+/// `2 * CONVERGENCE_BLOCKS` renormalisations, and is NaN with fewer.
+pub const CONVERGENCE_BLOCKS: usize = 10;
+
 /// Block statistics of a cumulative log-growth series: blocks over its last 90 % (the
 /// first tenth lets the tangent vector align), drift over its second half.
 pub fn convergence(times: &[f64], cumulative: &[f64], period: f64) -> Convergence {
-    const BLOCKS: usize = 10;
+    const BLOCKS: usize = CONVERGENCE_BLOCKS;
     let n = times.len();
     let half = n / 2;
     let first = (n / 10).max(1);

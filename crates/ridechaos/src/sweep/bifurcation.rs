@@ -1,42 +1,112 @@
 //! The summary of a finished bifurcation sweep: its figure and the verdict per point, read
-//! back from the sweep's CSV files.
+//! back from the sweep's CSV files one line at a time, so that memory stays bounded
+//! whatever the sweep's size.
 
+use std::io::BufRead;
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{anyhow, Result};
 use ridechaos_models::vehicle::Coord;
 use ridechaos_plot::{Colormap, DensityPanel, FigureSpec};
 use serde_json::{json, Value};
 
-use super::{identity_coords, optional_column, param_label, read_table};
+use super::{identity_coords, param_label};
+
+/// Most samples per coordinate the figure is drawn from; a longer sweep is thinned to
+/// every k-th sample (in file order).
+const FIGURE_SAMPLES: usize = 2_000_000;
+
+/// Calls `each` with the cells of the `columns` (found by name in the header) of every data
+/// line of the CSV file `dir/name`, read one line at a time.
+fn for_each_row(
+    dir: &Path,
+    name: &str,
+    columns: &[&str],
+    mut each: impl FnMut(&[&str]) -> Result<()>,
+) -> Result<()> {
+    let path = dir.join(name);
+    let file =
+        std::fs::File::open(&path).map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    let head = lines.next().transpose()?.unwrap_or_default();
+    let header: Vec<&str> = head.split(',').collect();
+    let index: Vec<usize> = columns
+        .iter()
+        .map(|c| {
+            header
+                .iter()
+                .position(|h| h == c)
+                .ok_or_else(|| anyhow!("{}: no column `{c}` in {head}", path.display()))
+        })
+        .collect::<Result<_>>()?;
+    for (n, line) in lines.enumerate() {
+        let line = line?;
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != header.len() {
+            return Err(anyhow!(
+                "{} line {}: {} cells, expected {}",
+                path.display(),
+                n + 2,
+                cells.len(),
+                header.len()
+            ));
+        }
+        let picked: Vec<&str> = index.iter().map(|&i| cells[i]).collect();
+        each(&picked)?;
+    }
+    Ok(())
+}
+
+/// A number cell of a row read by [`for_each_row`].
+fn number(cell: &str) -> Result<f64> {
+    ridechaos_io::parse_f64(cell).ok_or_else(|| anyhow!("`{cell}` is not a number"))
+}
 
 /// Draw `bifurcation.png` from the finished CSV files in `dir`; returns the summary
-/// (`{"points": [{"param", "verdict", "period"}...]}`).
+/// (`{"points": [{"param", "verdict", "period"}...]}`). The figure is drawn from at most
+/// [`FIGURE_SAMPLES`] samples per coordinate.
 pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
-    let points = read_table(dir, "points.csv")?;
-    let params = points.column_f64("param")?;
-    let verdicts = points.column_text("verdict")?;
-    let periods = optional_column(&points, "period")?;
-    let list: Vec<Value> = params
-        .iter()
-        .zip(&verdicts)
-        .zip(&periods)
-        .map(|((p, v), k)| json!({"param": p, "verdict": v, "period": k.map(|k| k as u64)}))
-        .collect();
+    let mut list: Vec<Value> = Vec::new();
+    for_each_row(
+        dir,
+        "points.csv",
+        &["param", "verdict", "period"],
+        |cells| {
+            let period = match cells[2] {
+                "" => None,
+                k => Some(number(k)? as u64),
+            };
+            list.push(json!({"param": number(cells[0])?, "verdict": cells[1], "period": period}));
+            Ok(())
+        },
+    )?;
 
-    let samples = read_table(dir, "bifurcation.csv")?;
-    let x = samples.column_f64("param")?;
-    let names = samples.column_text("coord")?;
-    let y = samples.column_f64("value")?;
     let coords = identity_coords(identity);
     let param = identity["param"].as_str().unwrap_or("param");
+    // Samples per coordinate, known from the settings: one per kept period and point.
+    let points = identity["grid"]["count"].as_u64().unwrap_or(0) as usize;
+    let kept = identity["point"]["kept_periods"]
+        .as_u64()
+        .unwrap_or(1)
+        .max(1) as usize;
+    let stride = points.saturating_mul(kept).div_ceil(FIGURE_SAMPLES).max(1);
+    let mut seen = vec![0usize; coords.len()];
     let mut series: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); coords.len()];
-    for ((&xi, name), &yi) in x.iter().zip(&names).zip(&y) {
-        if let Some(k) = coords.iter().position(|c| c == name) {
-            series[k].0.push(xi);
-            series[k].1.push(yi);
-        }
-    }
+    for_each_row(
+        dir,
+        "bifurcation.csv",
+        &["param", "coord", "value"],
+        |cells| {
+            if let Some(k) = coords.iter().position(|c| c == cells[1]) {
+                if seen[k].is_multiple_of(stride) {
+                    series[k].0.push(number(cells[0])?);
+                    series[k].1.push(number(cells[2])?);
+                }
+                seen[k] += 1;
+            }
+            Ok(())
+        },
+    )?;
     let labels: Vec<String> = coords
         .iter()
         .map(|c| format!("{c} ({})", Coord::unit(c)))

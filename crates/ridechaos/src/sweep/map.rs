@@ -11,7 +11,7 @@ use serde_json::{json, Value};
 use super::{identity_coords, optional_column, param_label, read_table};
 
 /// Categories of the verdict map.
-const CATEGORIES: [&str; 7] = [
+const CATEGORIES: [&str; 8] = [
     "equilibrium",
     "period 1",
     "period 2",
@@ -19,6 +19,7 @@ const CATEGORIES: [&str; 7] = [
     "quasi-periodic",
     "chaotic",
     "diverged",
+    "undetermined",
 ];
 
 fn category(verdict: &str, period: Option<f64>) -> usize {
@@ -30,6 +31,7 @@ fn category(verdict: &str, period: Option<f64>) -> usize {
         ("quasi-periodic", _) => 4,
         ("chaotic", _) => 5,
         ("diverged", _) => 6,
+        ("undetermined", _) => 7,
         _ => CATEGORIES.len(),
     }
 }
