@@ -203,8 +203,16 @@ fn classify_calls_the_7_dof_case_at_phase_fr_51_chaotic() {
 
 #[test]
 fn classify_and_lyapunov_report_the_same_exponent() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lyapunov");
     let c = json(&["classify", "--periods", "300"]);
-    let l = json(&["lyapunov", "--periods", "300"]);
+    let l = json(&[
+        "lyapunov",
+        "--periods",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(
         c["mle_per_s"].as_f64().unwrap().to_bits(),
         l["mle_per_s"].as_f64().unwrap().to_bits()
