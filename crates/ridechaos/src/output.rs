@@ -174,7 +174,7 @@ impl Drop for Output {
 }
 
 /// Print a JSON value on stdout (a closed pipe is not an error).
-pub fn print_json(value: &Value) {
+pub fn print_json(value: &impl serde::Serialize) {
     use std::io::Write;
     let text = serde_json::to_string_pretty(value).expect("JSON serialises");
     let _ = writeln!(std::io::stdout(), "{text}");

@@ -161,15 +161,22 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
     for file in &files {
         staging.assemble(file.name, &file.header, &["sweep"])?;
     }
-    let summary = write_summary(staging.path(), &identity)?;
+    let summary = ridechaos::sweep::bifurcation::write_summary(staging.path(), &identity)?;
     let elapsed = staging.elapsed_s();
     let out = staging.commit(setup.manifest_info(&settings, &identity))?;
     if setup.json {
-        ridechaos::output::print_json(&json!({
-            "points": summary["points"],
-            "out": out,
-            "elapsed_s": elapsed,
-        }));
+        // Written straight from the compact list, not through a JSON tree per point.
+        #[derive(serde::Serialize)]
+        struct Printed<'a> {
+            elapsed_s: f64,
+            out: &'a std::path::Path,
+            points: &'a [ridechaos::sweep::bifurcation::PointSummary],
+        }
+        ridechaos::output::print_json(&Printed {
+            elapsed_s: elapsed,
+            out: &out,
+            points: &summary,
+        });
     } else {
         eprintln!(
             "{} points of {} ({} DOF) in {elapsed:.1} s; wrote {}",
@@ -228,5 +235,6 @@ pub fn write_summary(
     if super::ride_sweep::is_metric_sweep(identity) {
         return super::ride_sweep::write_bifurcation_summary(dir, identity);
     }
-    ridechaos::sweep::bifurcation::write_summary(dir, identity)
+    let points = ridechaos::sweep::bifurcation::write_summary(dir, identity)?;
+    Ok(json!({ "points": points }))
 }

@@ -296,11 +296,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     let mut sweep = first.sweep.clone();
     sweep["shard"] = json!("1/1");
     let summary = if command == "bifurcation" {
-        if super::ride_sweep::is_metric_sweep(&sweep) {
-            super::ride_sweep::write_bifurcation_summary(dir.path(), &sweep)?
-        } else {
-            json!({"points": super::bifurcation::write_summary(dir.path(), &sweep)?})
-        }
+        super::bifurcation::write_summary(dir.path(), &sweep)?
     } else {
         super::map::write_summary(dir.path(), &sweep)?
     };

@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::{anyhow, Result};
 use ridechaos_models::vehicle::Coord;
 use ridechaos_plot::{Colormap, DensityPanel, FigureSpec};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::{identity_coords, param_label};
 
@@ -62,11 +62,22 @@ fn number(cell: &str) -> Result<f64> {
     ridechaos_io::parse_f64(cell).ok_or_else(|| anyhow!("`{cell}` is not a number"))
 }
 
-/// Draw `bifurcation.png` from the finished CSV files in `dir`; returns the summary
-/// (`{"points": [{"param", "verdict", "period"}...]}`). The figure is drawn from at most
-/// [`FIGURE_SAMPLES`] samples per coordinate.
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
-    let mut list: Vec<Value> = Vec::new();
+/// One point of the summary: a compact record rather than a JSON tree (a JSON object per
+/// point would cost about a kilobyte), with its fields in the order of a sorted JSON object.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PointSummary {
+    /// The parameter value.
+    pub param: f64,
+    /// Its period in forcing periods, when periodic.
+    pub period: Option<u64>,
+    /// Its verdict.
+    pub verdict: String,
+}
+
+/// Draw `bifurcation.png` from the finished CSV files in `dir`; returns one summary per
+/// point. The figure is drawn from at most [`FIGURE_SAMPLES`] samples per coordinate.
+pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> {
+    let mut list: Vec<PointSummary> = Vec::new();
     for_each_row(
         dir,
         "points.csv",
@@ -76,7 +87,11 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
                 "" => None,
                 k => Some(number(k)? as u64),
             };
-            list.push(json!({"param": number(cells[0])?, "verdict": cells[1], "period": period}));
+            list.push(PointSummary {
+                param: number(cells[0])?,
+                period,
+                verdict: cells[1].to_string(),
+            });
             Ok(())
         },
     )?;
@@ -133,5 +148,5 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
         .with_size(1000 * columns as u32, (320 * rows + 120).max(700));
         ridechaos_plot::bifurcation(&spec, &panels, columns, Colormap::Grey)?;
     }
-    Ok(json!({ "points": list }))
+    Ok(list)
 }
