@@ -187,3 +187,79 @@ fn sweep_points_in_lanes_give_the_outcomes_computed_one_by_one() {
     }
     assert!(batch[7].is_err() && batch.iter().filter(|b| b.is_ok()).count() == 10);
 }
+
+#[test]
+fn unilateral_sweep_points_lift_off_differ_from_bilateral_and_match_one_by_one() {
+    use ridechaos_core::sweep::PointSettings;
+    use ridechaos_models::vehicle::{Coord, TyreContact, VehicleTask};
+    let seats = Seats::all();
+    let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
+    let coords = vec![Coord {
+        name: "z_s".into(),
+        index: vehicle.index_of("z_s").unwrap(),
+    }];
+    let settings = PointSettings {
+        integrator: Integrator::Rk4 {
+            steps_per_period: 100,
+        },
+        transient: 20,
+        periods: 30,
+        min_transient_s: 0.0,
+        min_window_s: 0.0,
+        max_step: f64::INFINITY,
+        lyapunov: false,
+    };
+    let task = |law| {
+        VehicleTask::new(
+            Params::default(),
+            seats,
+            vec!["amp".into()],
+            coords.clone(),
+            settings.clone(),
+            seats.dof(),
+        )
+        .with_tyre_contact(law)
+    };
+    let (bilateral, unilateral) = (task(TyreContact::Bilateral), task(TyreContact::Unilateral));
+    // Road amplitudes of 8 to 15 cm, where the tyres of the default car would pull.
+    let values: Vec<Vec<f64>> = (0..9).map(|i| vec![0.08 + 0.01 * i as f64]).collect();
+    let start = [0.0; STATE_LEN];
+
+    // At these amplitudes the unilateral law lets a wheel leave the ground.
+    let lifting = Vehicle::new(
+        &Params {
+            amp: values[0][0],
+            ..Params::default()
+        },
+        seats,
+    )
+    .unwrap()
+    .with_tyre_contact(TyreContact::Unilateral);
+    let window = Window {
+        transient_periods: 20,
+        kept_periods: 10,
+        samples_per_period: 100,
+        max_step: f64::INFINITY,
+    };
+    let run = simulate_from(&lifting, &settings.integrator, 0.0, start, &window).unwrap();
+    let airborne = run
+        .times
+        .iter()
+        .zip(&run.states)
+        .filter(|(t, y)| lifting.corner_readings(**t, y).iter().any(|r| r.airborne))
+        .count();
+    assert!(airborne > 0, "no wheel left the ground");
+
+    let lanes = unilateral.compute_batch(&values, &start);
+    for (v, b) in values.iter().zip(&lanes) {
+        let alone = unilateral.compute(v, &start);
+        assert_eq!(format!("{b:?}"), format!("{alone:?}"), "point {v:?}");
+    }
+    let other = bilateral.compute_batch(&values, &start);
+    let differing = lanes
+        .iter()
+        .zip(&other)
+        .filter(|(u, b)| format!("{u:?}") != format!("{b:?}"))
+        .count();
+    assert_eq!(differing, values.len(), "the laws gave the same outcomes");
+}

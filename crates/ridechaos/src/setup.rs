@@ -240,15 +240,18 @@ impl Setup {
         Ok(vehicle)
     }
 
-    /// The vehicle for a sweep, whose points build their own models on the paper's road
-    /// with the bilateral tyre law.
+    /// The vehicle for a sweep on the paper's road, under the chosen tyre law (the points
+    /// build their own models with the same law).
     pub fn sweep_vehicle(&self) -> Result<Vehicle> {
-        if self.road.tyre_contact != ridechaos_models::vehicle::TyreContact::Bilateral {
-            return Err(bad_input(
-                "sweeps use the bilateral tyre law; --tyre-contact unilateral works with the single-run commands",
-            ));
-        }
         self.vehicle()
+    }
+
+    /// Adds `tyre_contact` to a sweep's identity (its manifest and resume key) when the law
+    /// is not the paper's bilateral one, so that bilateral sweeps keep their bytes.
+    pub fn note_tyre_contact(&self, identity: &mut Value) {
+        if self.road.tyre_contact != ridechaos_models::vehicle::TyreContact::Bilateral {
+            identity["tyre_contact"] = json!(self.road.tyre_contact);
+        }
     }
 
     /// The vehicle model on the chosen road, for the whole window.

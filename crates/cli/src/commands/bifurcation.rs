@@ -103,7 +103,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         &[(&args.param, grid.from()), (&args.param, grid.last())],
     );
     check_sweep_work(&setup, &settings, &periods_s, sweep.total(), coords.len())?;
-    let identity = json!({
+    let mut identity = json!({
         "command": "bifurcation",
         "param": args.param,
         "grid": {"from": grid.from(), "step": grid.step(), "count": grid.len()},
@@ -115,6 +115,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
+    setup.note_tyre_contact(&mut identity);
     let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "bifurcation", &identity)?
     else {
         return Ok(());
@@ -126,7 +127,8 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         coords.clone(),
         settings.clone(),
         vehicle.dof(),
-    );
+    )
+    .with_tyre_contact(setup.road.tyre_contact);
     let files = [
         FileSpec {
             name: "bifurcation.csv",

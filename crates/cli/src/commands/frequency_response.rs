@@ -177,7 +177,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         total_points,
         0,
     )?;
-    let identity = json!({
+    let mut identity = json!({
         "command": "frequency-response",
         "param": "freq",
         "grid": {"from": grid.from(), "step": grid.step(), "count": grid.len()},
@@ -190,6 +190,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
+    setup.note_tyre_contact(&mut identity);
     let Some(staging) = super::open_sweep(
         &args.sim,
         args.sweep.resume,
@@ -206,7 +207,8 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         coords.clone(),
         settings.clone(),
         vehicle.dof(),
-    );
+    )
+    .with_tyre_contact(setup.road.tyre_contact);
     let files = [
         FileSpec {
             name: "frequency_response.csv",

@@ -144,7 +144,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
     );
     check_sweep_work(&setup, &settings, &periods_s, grid.len(), 0)?;
     let names: Vec<String> = coords.iter().map(|c| c.name.clone()).collect();
-    let identity = json!({
+    let mut identity = json!({
         "command": "map",
         "param": args.param,
         "param2": args.param2,
@@ -158,6 +158,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
         "point": settings.json(),
         "shard": shard.to_string(),
     });
+    setup.note_tyre_contact(&mut identity);
     let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "map", &identity)? else {
         return Ok(());
     };
@@ -168,7 +169,8 @@ pub fn run(args: &MapArgs) -> Result<()> {
         coords,
         settings.clone(),
         vehicle.dof(),
-    );
+    )
+    .with_tyre_contact(setup.road.tyre_contact);
     let files = [FileSpec {
         name: "map.csv",
         header: map_header(&names),

@@ -11,7 +11,7 @@ use ridechaos_core::IntegrationError;
 
 use super::coords::Coord;
 use super::ensemble::{simulate_vehicles, LaneWidth};
-use super::{ParamError, Params, Seats, Vehicle, VehicleState, STATE_LEN};
+use super::{ParamError, Params, Seats, TyreContact, Vehicle, VehicleState, STATE_LEN};
 
 /// Least number of periods over which a sweep point's maximal exponent is measured (from
 /// the end of the transient), whatever the kept window. The exponent is computed only with
@@ -27,6 +27,7 @@ pub const SWEEP_EXPONENT_PERIODS: u64 = 1000;
 pub struct VehicleTask {
     base: Params,
     seats: Seats,
+    tyre_contact: TyreContact,
     names: Vec<String>,
     coords: Vec<Coord>,
     settings: PointSettings,
@@ -54,11 +55,18 @@ impl VehicleTask {
         VehicleTask {
             base,
             seats,
+            tyre_contact: TyreContact::Bilateral,
             names,
             coords,
             settings,
             classify,
         }
+    }
+
+    /// The same task with the points' tyres under `law` (bilateral unless set).
+    pub fn with_tyre_contact(mut self, law: TyreContact) -> VehicleTask {
+        self.tyre_contact = law;
+        self
     }
 
     /// The vehicle at `values` (one per swept name), its road tabulated for the integrator.
@@ -67,7 +75,7 @@ impl VehicleTask {
         for (name, &value) in self.names.iter().zip(values) {
             params.set(name, value)?;
         }
-        let mut vehicle = Vehicle::new(&params, self.seats)?;
+        let mut vehicle = Vehicle::new(&params, self.seats)?.with_tyre_contact(self.tyre_contact);
         vehicle.tabulate_road_for(&self.settings.integrator, self.settings.max_step);
         Ok(vehicle)
     }
