@@ -182,6 +182,11 @@ pub struct Manifest {
     pub extra: Value,
     /// Files of the folder, sorted by name, the manifest itself excluded.
     pub files: Vec<FileEntry>,
+    /// The unit of every column of every CSV file, by file name then column name (the CSV
+    /// headers are plain names); an empty unit marks text, an index or a count. Left out when
+    /// there are no CSV files.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub columns: BTreeMap<String, BTreeMap<String, String>>,
     /// Varies between runs: exclude from byte comparisons.
     pub timing: Timing,
 }
@@ -232,6 +237,7 @@ impl Manifest {
             seed: None,
             extra: Value::Null,
             files: Vec::new(),
+            columns: BTreeMap::new(),
             timing: Timing { elapsed_s: 0.0 },
         }
     }
@@ -254,6 +260,24 @@ impl Manifest {
             .iter()
             .map(|(name, path)| FileEntry::of_file(path, name))
             .collect::<Result<_>>()?;
+        Ok(())
+    }
+
+    /// Replaces [`columns`](Self::columns) with the unit of each column of every CSV file in
+    /// [`files`](Self::files) (call [`record_files`](Self::record_files) first), read from the
+    /// file's header line under `dir` and named by `unit`.
+    pub fn record_columns(&mut self, dir: &Path, unit: impl Fn(&str) -> String) -> Result<()> {
+        self.columns.clear();
+        for file in self.files.iter().filter(|f| f.name.ends_with(".csv")) {
+            let path = dir.join(&file.name);
+            let header = read_header(&path)?;
+            let units = header
+                .split(',')
+                .filter(|c| !c.is_empty())
+                .map(|c| (c.to_string(), unit(c)))
+                .collect();
+            self.columns.insert(file.name.clone(), units);
+        }
         Ok(())
     }
 
@@ -308,6 +332,20 @@ pub fn read_manifest(path: impl AsRef<Path>) -> Result<Manifest> {
         path: path.to_path_buf(),
         source,
     })
+}
+
+/// The first line of the text file at `path`, without its line end.
+fn read_header(path: &Path) -> Result<String> {
+    use std::io::BufRead;
+    let read_err = |source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut line = String::new();
+    std::io::BufReader::new(File::open(path).map_err(read_err)?)
+        .read_line(&mut line)
+        .map_err(read_err)?;
+    Ok(line.trim_end_matches(['\n', '\r']).to_string())
 }
 
 /// Collects `(relative name, path)` of regular files under `dir`, skipping hidden entries.

@@ -96,6 +96,7 @@ pub mod road;
 pub mod setup;
 pub mod sweep;
 pub mod system;
+pub mod units;
 
 pub use error::{bad_input, is_bad_input, BadInput};
 pub use ridechaos_core as core;

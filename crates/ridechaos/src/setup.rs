@@ -352,6 +352,7 @@ impl Setup {
             seats: self.seat_letters(),
             integrator: settings.json(),
             sweep: sweep.clone(),
+            column_unit: crate::units::column_unit,
         }
     }
 

@@ -309,6 +309,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         seats: first.manifest.seats.clone(),
         integrator: first.manifest.integrator.clone(),
         sweep,
+        column_unit: ridechaos::units::column_unit,
     };
     let elapsed = started.elapsed().as_secs_f64();
     write_manifest(dir.path(), info, elapsed)?;

@@ -23,4 +23,22 @@ impl Coord {
         };
         format!("{unit}{rate}")
     }
+
+    /// Unit of a recorded column named after a coordinate of the vehicle (`z_s`, `phi`,
+    /// `z_a`...), its velocity (`_dot`) or its acceleration (`_ddot`); `None` for any other
+    /// name.
+    pub fn column_unit(name: &str) -> Option<String> {
+        let (base, order) = if let Some(base) = name.strip_suffix("_ddot") {
+            (base, "/s^2")
+        } else if let Some(base) = name.strip_suffix("_dot") {
+            (base, "/s")
+        } else {
+            (name, "")
+        };
+        let seat = ["z_a", "z_b", "z_c", "z_d"].contains(&base);
+        if !seat && !super::model::BODY_NAMES.contains(&base) {
+            return None;
+        }
+        Some(format!("{}{order}", Coord::unit(base)))
+    }
 }

@@ -27,7 +27,8 @@ pub const STATE_LEN: usize = 22;
 pub type VehicleState = [f64; STATE_LEN];
 
 /// Names of the body and wheel coordinates, in state order after the seats.
-const BODY_NAMES: [&str; 7] = ["z_s", "phi", "theta", "zu_fl", "zu_fr", "zu_rl", "zu_rr"];
+pub(crate) const BODY_NAMES: [&str; 7] =
+    ["z_s", "phi", "theta", "zu_fl", "zu_fr", "zu_rl", "zu_rr"];
 
 /// A real scalar or a dual number: the right-hand side is written once for both, so the
 /// Jacobian-vector product is exact and can never disagree with the force laws.
