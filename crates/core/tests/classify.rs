@@ -292,3 +292,38 @@ fn classify_reports_the_exponent_lyapunov_computes_over_the_same_window() {
         alone.convergence.block_mean.to_bits()
     );
 }
+
+#[test]
+fn without_orbit_confirmation_a_repeating_section_is_undetermined_never_periodic() {
+    // The settings of frequency responses: the section's period is kept as evidence, but
+    // with no Newton solve behind it no motion is called periodic, exponent or not.
+    let oscillator = ForcedLinearOscillator {
+        zeta: 0.1,
+        omega_n: 2.0,
+        force: 1.0,
+        omega: 1.3,
+    };
+    let unconfirmed = ClassifySettings {
+        confirm_orbits: false,
+        ..settings()
+    };
+    let none = Indicators {
+        lyapunov: false,
+        spectrum: false,
+    };
+    for indicators in [ALL, none] {
+        let c = classify(
+            &oscillator,
+            &rk4(200),
+            [0.0, 0.0],
+            &window(100, 300),
+            &unconfirmed,
+            indicators,
+        );
+        assert_eq!(c.verdict, Verdict::Undetermined, "{c:?}");
+        assert_eq!(c.period, None);
+        assert_eq!(c.evidence.section_period, Some(1));
+        assert!(c.evidence.orbit.is_none(), "{c:?}");
+        assert!(c.reason.unwrap().contains("period 1"));
+    }
+}

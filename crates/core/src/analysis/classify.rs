@@ -98,6 +98,12 @@ pub struct ClassifySettings {
     pub max_period: usize,
     /// Newton shooting (its integrator and largest step are the classification's).
     pub shooting: ShootingSettings,
+    /// Confirm a candidate period by Newton shooting. Off, no motion is called periodic:
+    /// a section that repeats is **undetermined**, its period kept in
+    /// [`Evidence::section_period`] (for studies that read only the section's period and
+    /// the amplitude, such as frequency responses, where Newton would cost about 120 ms a
+    /// point on the 11-DOF model).
+    pub confirm_orbits: bool,
     /// Largest distance (max-norm, relative to the motion's range) between the last section
     /// point and a confirmed orbit.
     pub orbit_distance_rel: f64,
@@ -134,6 +140,7 @@ impl Default for ClassifySettings {
             period: PeriodParams::default(),
             max_period: 64,
             shooting: ShootingSettings::default(),
+            confirm_orbits: true,
             orbit_distance_rel: 0.05,
             zero_one: ZeroOneParams::default(),
             zero_one_threshold: 0.5,
@@ -456,7 +463,21 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         evidence.exponent = Some(e);
         Ok(e)
     };
-    if let Some(k) = evidence.section_period {
+    if !settings.confirm_orbits {
+        if let Some(k) = evidence.section_period {
+            if indicators.lyapunov {
+                if let Err(e) = exponent_of(&mut evidence) {
+                    return Classification::diverged(&e);
+                }
+            }
+            return Classification::undetermined(
+                evidence,
+                format!("the section repeats with period {k}, but orbit confirmation by Newton shooting is off"),
+                "classify the point with orbit confirmation on (classify, or a bifurcation sweep)",
+            );
+        }
+    }
+    if let Some(k) = evidence.section_period.filter(|_| settings.confirm_orbits) {
         if let Some(orbit) = confirm(k as u64, &mut evidence) {
             if indicators.lyapunov {
                 if let Err(e) = exponent_of(&mut evidence) {
@@ -501,6 +522,7 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
     };
 
     if exponent.negative
+        && settings.confirm_orbits
         && evidence
             .orbit
             .as_ref()

@@ -61,6 +61,17 @@ impl VehicleTask {
         }
     }
 
+    /// The same task with no periodic orbit confirmed by Newton shooting: for studies that
+    /// read only the section's period and the amplitude (frequency responses, thousands of
+    /// points). No point is then called periodic: one whose section repeats is
+    /// `undetermined` with its section period in the reason, and, without the exponent, so
+    /// is one whose section does not repeat. Saves Newton's ~120 ms (11 DOF, period 1) at
+    /// every point with a candidate period; costs the periodic verdicts.
+    pub fn without_orbit_confirmation(mut self) -> VehicleTask {
+        self.classify.confirm_orbits = false;
+        self
+    }
+
     /// The vehicle at `values` (one per swept name), its road tabulated for the integrator.
     fn vehicle(&self, values: &[f64]) -> Result<Vehicle, ParamError> {
         let mut params = self.base;

@@ -58,7 +58,10 @@ pub(super) fn frequency_response(
         coords.clone(),
         settings,
         vehicle.dof(),
-    );
+    )
+    // The response reads amplitudes and its own section-period test: Newton at each of
+    // the 2 x 9,991 points would cost about 40 min on two cores.
+    .without_orbit_confirmation();
     let run = |direction: Direction| -> Result<Records> {
         let sweep = Sweep::new(grid, direction, SweepMode::Continuation);
         let mut sink = Collect::new();
