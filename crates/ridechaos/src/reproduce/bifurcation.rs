@@ -164,7 +164,12 @@ pub(super) fn bifurcation(
     let all = bands(&values, &verdicts);
     let irregular = irregular_bands(&values, &verdicts);
     let (bifurcations, continuation_note) = period_one_bifurcations(b, ctx, params, seats, step);
-    let bounds = band_bounds(&non_period1_bands(&values, &verdicts), &bifurcations, step);
+    let bounds = band_bounds(
+        &non_period1_bands(&values, &verdicts),
+        &bifurcations,
+        step,
+        (grid.from(), grid.last()),
+    );
     Ok(Outcome {
         params,
         seats,
@@ -297,33 +302,119 @@ fn period_one_bifurcations(
     }
 }
 
-/// For each band that is not period-1, the bifurcations within one step outside its ends (the first
-/// regular grid point and the band's edge bracket the crossing).
-fn band_bounds(bands: &[super::summary::Band], bifurcations: &[Value], step: f64) -> Vec<Value> {
-    let near = |x: f64, lo: f64, hi: f64| -> Value {
+/// What bounds each end of each band that is not period-1, as `{from, to, lower, upper}`.
+///
+/// The rule: a bifurcation of the period-1 orbit bounds a band's end when it lies within one
+/// grid `step` of it (the crossing lies between the band's edge and its regular neighbour,
+/// and the continuation's own step places it to within a step). Each end is
+/// `{value, range_end, bifurcation, inside}`: `range_end` when the end is the first or last
+/// grid value `first`/`last`; `bifurcation` the nearest within one step (or null); without
+/// one, `inside` the nearest bifurcation farther inside the band, in the half next to that
+/// end, with its distance in grid steps (`steps`): between the edge and it, the period-1
+/// orbit of the regular neighbour stays stable, so the band's irregular motion coexists
+/// with it there.
+fn band_bounds(
+    bands: &[super::summary::Band],
+    bifurcations: &[Value],
+    step: f64,
+    (first, last): (f64, f64),
+) -> Vec<Value> {
+    let param = |b: &Value| b["param"].as_f64().unwrap_or(f64::NAN);
+    let nearest = |x: f64, keep: &dyn Fn(f64) -> bool| -> Option<&Value> {
         bifurcations
             .iter()
-            .filter(|b| {
-                let p = b["param"].as_f64().unwrap_or(f64::NAN);
-                p >= lo && p <= hi
-            })
-            .min_by(|a, b| {
-                let d = |v: &Value| (v["param"].as_f64().unwrap_or(f64::NAN) - x).abs();
-                d(a).total_cmp(&d(b))
-            })
-            .cloned()
-            .unwrap_or(Value::Null)
+            .filter(|b| keep(param(b)))
+            .min_by(|a, b| (param(a) - x).abs().total_cmp(&(param(b) - x).abs()))
+    };
+    let tol = 1e-9 * step.abs().max(1.0);
+    let end = |x: f64, mid: f64| -> Value {
+        let range_end = (x - first).abs() <= tol || (x - last).abs() <= tol;
+        let bounding = nearest(x, &|p| (p - x).abs() <= step + tol);
+        let inside = match bounding {
+            Some(_) => None,
+            None => nearest(x, &|p| {
+                (p - x) * (mid - x) > 0.0 && (p - x).abs() <= (mid - x).abs()
+            }),
+        };
+        json!({
+            "value": x,
+            "range_end": range_end,
+            "bifurcation": bounding,
+            "inside": inside.map(|b| {
+                let mut b = b.clone();
+                b["steps"] = json!((param(&b) - x).abs() / step);
+                b
+            }),
+        })
     };
     bands
         .iter()
         .map(|band| {
-            let (from, to) = (band.from, band.to);
+            let mid = 0.5 * (band.from + band.to);
             json!({
-                "from": from,
-                "to": to,
-                "lower": near(from, from - step - 1e-9, from + 1e-9),
-                "upper": near(to, to - 1e-9, to + step + 1e-9),
+                "from": band.from,
+                "to": band.to,
+                "lower": end(band.from, mid),
+                "upper": end(band.to, mid),
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::summary::Band;
+
+    fn band(from: f64, to: f64) -> Band {
+        Band {
+            from,
+            to,
+            index_from: 0,
+            index_to: 0,
+            points: 0,
+            verdict: "not period-1".into(),
+            period: None,
+        }
+    }
+
+    fn bif(kind: &str, param: f64) -> Value {
+        json!({"kind": kind, "param": param, "period": 1})
+    }
+
+    #[test]
+    fn a_bifurcation_bounds_a_band_end_only_within_one_step() {
+        // Grid 0, 1, ..., 360 (step 1). Bands 0-20 and 309-360 as in the 11-DOF sweep
+        // against phase_fr, plus 33-86.
+        let bands = [band(0.0, 20.0), band(33.0, 86.0), band(309.0, 360.0)];
+        let list = [
+            bif("neimark-sacker", 19.56), // inside 0-20, 0.44 step from its upper end
+            bif("neimark-sacker", 32.48), // outside 33-86, 0.52 step below it
+            bif("fold", 88.5),            // 2.5 steps above 86: does not bound it
+            bif("neimark-sacker", 311.39), // 2.39 steps inside 309-360
+        ];
+        let out = band_bounds(&bands, &list, 1.0, (0.0, 360.0));
+        let at = |i: usize, side: &str, key: &str| out[i][side][key].clone();
+        // 0-20: the range's start; NS 19.56 bounds its upper end.
+        assert_eq!(at(0, "lower", "range_end"), json!(true));
+        assert_eq!(at(0, "lower", "bifurcation"), Value::Null);
+        assert_eq!(at(0, "upper", "bifurcation")["param"], json!(19.56));
+        assert_eq!(at(0, "upper", "range_end"), json!(false));
+        // 33-86: NS 32.48 bounds its lower end; the fold 2.5 steps out bounds nothing and
+        // is not inside.
+        assert_eq!(at(1, "lower", "bifurcation")["param"], json!(32.48));
+        assert_eq!(at(1, "upper", "bifurcation"), Value::Null);
+        assert_eq!(at(1, "upper", "inside"), Value::Null);
+        // 309-360: NS 311.39 is farther than one step, inside the band.
+        assert_eq!(at(2, "lower", "bifurcation"), Value::Null);
+        let inside = at(2, "lower", "inside");
+        assert_eq!(inside["param"], json!(311.39));
+        assert!((inside["steps"].as_f64().unwrap() - 2.39).abs() < 1e-9);
+        assert_eq!(at(2, "upper", "range_end"), json!(true));
+        // Exactly one step away still bounds; a step and a half does not.
+        let edge = band_bounds(&[band(10.0, 20.0)], &[bif("fold", 9.0)], 1.0, (0.0, 30.0));
+        assert_eq!(edge[0]["lower"]["bifurcation"]["param"], json!(9.0));
+        let far = band_bounds(&[band(10.0, 20.0)], &[bif("fold", 8.5)], 1.0, (0.0, 30.0));
+        assert_eq!(far[0]["lower"]["bifurcation"], Value::Null);
+    }
 }

@@ -194,7 +194,8 @@ fn bifurcation_list(r: &Value) -> String {
     )
 }
 
-/// Each band that is not period-1 with the bifurcations found at its ends.
+/// Each band that is not period-1 with what bounds its ends (see `band_bounds` in
+/// `bifurcation.rs` for the rule: a bifurcation within one grid step of the end).
 fn band_bounds_list(r: &Value) -> String {
     let Some(list) = r["non_period1_band_bounds"].as_array() else {
         return String::new();
@@ -202,13 +203,32 @@ fn band_bounds_list(r: &Value) -> String {
     if list.is_empty() {
         return "Every point is period-1.".into();
     }
+    let named = |b: &Value| {
+        format!(
+            "{} at {:.2}",
+            b["kind"].as_str().unwrap_or("?"),
+            b["param"].as_f64().unwrap_or(f64::NAN)
+        )
+    };
     let end = |v: &Value| -> String {
-        match v["kind"].as_str() {
-            Some(kind) => format!("{kind} at {:.2}", v["param"].as_f64().unwrap_or(f64::NAN)),
-            None => "no bifurcation of the period-1 orbit (a range end, a jump between \
-                     coexisting attractors or a bifurcation of another orbit)"
-                .into(),
+        if v["bifurcation"].is_object() {
+            return named(&v["bifurcation"]);
         }
+        if v["range_end"].as_bool() == Some(true) {
+            return "the end of the range".into();
+        }
+        let inside = &v["inside"];
+        if inside.is_object() {
+            return format!(
+                "no bifurcation within one step (the nearest, {}, lies {} steps inside the \
+                 band: there the irregular motion coexists with the stable period-1 orbit)",
+                named(inside),
+                num(&inside["steps"], 1)
+            );
+        }
+        "no bifurcation of the period-1 orbit within one step (a jump between coexisting \
+         attractors or a bifurcation of another orbit)"
+            .into()
     };
     let items: Vec<String> = list
         .iter()
@@ -223,7 +243,8 @@ fn band_bounds_list(r: &Value) -> String {
         })
         .collect();
     format!(
-        "Bands that are not period-1 and what bounds them: {}.",
+        "Bands that are not period-1 and what bounds them (a bifurcation bounds a band's end \
+         when it lies within one grid step of it): {}.",
         items.join("; ")
     )
 }
@@ -527,6 +548,12 @@ fn settings_text(s: &Value) -> String {
     if st["lyapunov"].as_bool() == Some(true) {
         parts.push("maximal exponent at every point".into());
     }
+    if w["exponent_periods"].is_number() {
+        parts.push(format!(
+            "the classification's exponent over {} periods from the end of the transient",
+            text(&w["exponent_periods"])
+        ));
+    }
     if st["lyapunov_periods"].is_number() {
         parts.push(format!(
             "exponent measured over {} periods",
@@ -765,26 +792,45 @@ const METHOD: &str = "
   steps per forcing period.
 - Bifurcation diagrams (figures 2, 6, 7, 8, 16, 17, 18) continue the state from one parameter
   value to the next, starting from zero, as the paper does; at the paper's resolution each
-  value gets 300 transient and 200 kept periods, and the maximal Lyapunov exponent over the
-  kept window decides between quasi-periodic and chaotic motion. The ranges chosen for the
-  paper's unstated ranges are k_b 5000-30000 N/m (step 100), c_b 0-600 N s/m (step 2) and
-  k_sf 20000-60000 N/m (step 200), each around its Table-1 value.
+  value gets 300 transient and 200 kept periods and is classified as below, its maximal
+  Lyapunov exponent measured over 1000 periods from the end of the transient. The ranges
+  chosen for the paper's unstated ranges are k_b 5000-30000 N/m (step 100), c_b 0-600 N s/m
+  (step 2) and k_sf 20000-60000 N/m (step 200), each around its Table-1 value.
+- Continuation of the period-1 orbit (Newton shooting with its Floquet multipliers, pseudo-
+  arclength in the parameter) locates its folds, period doublings and Neimark-Sacker
+  points over each diagram's range. A bifurcation bounds a band's end when it lies within
+  one grid step of it; one farther inside the band means that between the band's edge and
+  it the sweep found irregular motion where the period-1 orbit is still stable (coexisting
+  attractors); an end with no bifurcation within a step is a jump between coexisting
+  attractors or a bifurcation of another orbit.
 - The frequency response (figure 5) runs the paper's grid, 0.01-10 Hz in steps of 0.001 Hz,
-  up and down with the state continued; each frequency gets 20 transient periods (at least
-  5 s) and 40 kept periods, with steps of at most 1/280 s. A frequency counts as period-k
-  when its section repeats with period k within 0.1 % of the largest amplitude: 20
-  transient periods do not let every orbit settle to the classifier's own, tighter
-  tolerance (1e-3 of the section's spread, at least 1e-5 of the motion's range), and 41
-  section points are too few for the 0-1 test. A jump is a change of max |z| by more than 5 % (and 1 mm)
-  between neighbouring frequencies; jumps closer than 0.05 Hz are grouped into one event,
-  listed at its largest jump.
+  up and down with the state continued. Each frequency is settled by a fixed window: 20
+  transient periods (at least 5 s) from the state left by the previous frequency, then 40
+  kept periods, with steps of at most 1/280 s. Its orbits are not confirmed by Newton
+  shooting (Newton at each of the 2 x 9,991 points would cost about 40 min on two cores):
+  a frequency counts as period-k when its section repeats with period k within 0.1 % of
+  the largest amplitude, which says the section repeats, not that a stable orbit is
+  confirmed. 20 transient periods do not let every orbit settle to the classifier's own,
+  tighter tolerance (1e-3 of the section's spread, at least 1e-5 of the motion's range),
+  and 41 section points are too few for the 0-1 test. A jump is a change of max |z| by
+  more than 5 % (and 1 mm) between neighbouring frequencies; jumps closer than 0.05 Hz are
+  grouped into one event, listed at its largest jump.
 - Single cases (figures 3, 4, 9-15, 19) are computed in parallel by the sweep engine in
   independent mode: 300 transient and 200 kept periods (1000 kept for the Poincare maps,
-  2000 measured periods for the running Lyapunov estimate).
-- The verdict on a motion (`ridechaos classify`): periodic when the stroboscopic section
-  repeats with a period up to 16; otherwise the maximal exponent decides (positive only when
-  its block estimate over the second half of the run exceeds three standard errors and
-  0.01 per forcing period), with the 0-1 test of Gottwald and Melbourne as further evidence.
+  2000 measured periods for the running Lyapunov estimate); each classification measures
+  the exponent over 1000 periods from the end of the transient, the window of `ridechaos
+  classify`, so that every figure of a case and `classify` give the same exponent and
+  verdict.
+- The verdict on a motion (`ridechaos classify`) needs its own evidence each time:
+  **periodic (k)** only when the stroboscopic section repeats with a period k up to 64 and
+  Newton shooting from its last point converges to an orbit of minimal period k, every
+  Floquet multiplier inside the unit circle, lying on the trajectory (within 5 % of the
+  motion's range); **chaotic** only when the maximal exponent's block estimate (over the
+  last 90 % of its run) exceeds three standard errors and 0.01 per forcing period;
+  **quasi-periodic** only when no orbit is confirmed and that estimate +- 3 standard errors
+  lies within +- 0.01 per forcing period; otherwise **undetermined**, with the reason. The
+  0-1 test of Gottwald and Melbourne and the spectral lines are further evidence, never
+  the decision.
 - Claims marked *derived* follow from a claim listed in [docs/analyses.md](docs/analyses.md) (for instance, a case
   whose phase_fr lies in one of the paper's irregular bands should be irregular). A band
   claim agrees when at least 90 % of the grid points have the claimed status, disagrees below
