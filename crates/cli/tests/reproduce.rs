@@ -393,3 +393,35 @@ fn one_figure_alone_and_seats_refused() {
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("--seats"));
 }
+
+#[test]
+fn the_default_case_has_one_verdict_and_exponent() {
+    // Figures 9, 10 and 13 classify the default case; they measure the exponent over
+    // `classify`'s window (1000 periods after the same 300-period transient), so all four
+    // must report the same verdict and the same exponent.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("f");
+    ridechaos()
+        .args(["reproduce", "--figure", "9,10,13", "--json", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let classify = ridechaos().args(["classify", "--json"]).output().unwrap();
+    assert!(classify.status.success());
+    let classify: Value = serde_json::from_slice(&classify.stdout).unwrap();
+    assert_eq!(classify["verdict"], "quasi-periodic");
+    let mle = classify["mle_per_s"].as_f64().unwrap();
+    for n in [9, 10, 13] {
+        let path = out.join(format!("fig{n:02}/summary.json"));
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let case = &s["result"]["cases"][0];
+        assert_eq!(case["verdict"], classify["verdict"], "figure {n}");
+        let m = case["mle_per_s"].as_f64().unwrap();
+        // The same run of the exponent, equal to rounding (far below its standard error,
+        // about 0.007 1/s, and the four digits of the report).
+        assert!(
+            (m - mle).abs() <= 1e-9 * mle.abs(),
+            "figure {n}: exponent {m} 1/s, classify {mle} 1/s"
+        );
+    }
+}

@@ -35,6 +35,9 @@ pub struct Case {
     pub coords: Vec<String>,
     /// Simulation window.
     pub window: Window,
+    /// Least number of periods over which the classification measures the maximal
+    /// exponent (from the end of the transient), whatever the kept window.
+    pub exponent_periods: u64,
     /// Also measure the maximal exponent over this many periods after the window, keeping
     /// its running estimate.
     pub lyapunov_periods: Option<u64>,
@@ -155,6 +158,7 @@ fn compute(case: &Case, integrator: &Integrator) -> Result<CaseOutcome, CaseErro
         let settings = ClassifySettings {
             observable: index,
             observable_rate: Some(index + dof),
+            min_exponent_periods: case.exponent_periods,
             ..ClassifySettings::default()
         };
         let indicators = Indicators {

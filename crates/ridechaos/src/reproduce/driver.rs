@@ -16,6 +16,7 @@ use super::figures::{Claim, Kind, Overrides, Study};
 use super::summary::{check_motion, Agreement, ClaimCheck};
 use crate::output::Output;
 use crate::setup::Setup;
+use crate::system::VEHICLE_EXPONENT_PERIODS;
 use ridechaos_models::vehicle::Coord;
 
 /// Name of the summary file in every figure folder.
@@ -61,6 +62,19 @@ impl Context {
             (true, _) => self.setup.periods,
             (false, true) => QUICK_PERIODS,
             (false, false) => 200,
+        }
+    }
+
+    /// Least number of periods over which a single case's classification measures the
+    /// maximal exponent: `classify`'s default window for the vehicle
+    /// ([`VEHICLE_EXPONENT_PERIODS`]) at the paper's resolution, so that every figure of a
+    /// case and `classify` give the same exponent and verdict; the kept periods with
+    /// `--periods` or `--quick`.
+    pub fn exponent_periods(&self) -> u64 {
+        if self.setup.given.periods || self.quick {
+            self.periods()
+        } else {
+            VEHICLE_EXPONENT_PERIODS
         }
     }
 
@@ -222,6 +236,7 @@ pub(super) fn case(
         seats,
         coords: coords.iter().map(|s| s.to_string()).collect(),
         window: ctx.window(kept),
+        exponent_periods: ctx.exponent_periods(),
         lyapunov_periods: None,
     })
 }
@@ -244,6 +259,7 @@ pub(super) fn case_settings(ctx: &Context, kept: u64) -> Value {
     json!({
         "transient_periods": ctx.transient(),
         "kept_periods": kept,
+        "exponent_periods": ctx.exponent_periods(),
         "samples_per_period": SAMPLES_PER_PERIOD,
         "integrator": ctx.integrator(),
         "initial_state": "zero",
