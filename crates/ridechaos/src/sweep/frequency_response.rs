@@ -1,17 +1,325 @@
-//! The summary of a finished frequency response: jumps, hysteresis bands, the bands that are
-//! not period-1 and the figure, read back from the sweep's CSV files.
+//! `frequency-response`: the amplitude (max |x| over the kept window) of some coordinates
+//! against the forcing frequency, the state continued from step to step, with the jumps of
+//! each sweep and the hysteresis bands where an up and a down sweep disagree.
+//!
+//! [`Response::plan`] validates a request, [`Response::run`] runs its sweeps (the up and the
+//! down sweep side by side on two threads, with the bytes either gives alone) into the parts
+//! of a staging folder, and [`write_summary`] finds the jumps and bands in the finished CSV
+//! files. The files: `frequency_response.csv` (`freq_hz, direction, coord, amplitude`: the
+//! up sweep first, each in visiting order, a point's coordinates in `--coord` order; the
+//! amplitude is empty at a diverged point), `points.csv` (`index, freq_hz, direction,
+//! verdict, period, mle_per_s`), `jumps.csv`, `features.json` and `frequency_response.png`.
 
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
 use ridechaos_core::sweep::jumps::{find_jumps, hysteresis_bands, Jump, Threshold};
-use ridechaos_core::sweep::Direction;
-use ridechaos_io::CsvWriter;
-use ridechaos_models::vehicle::Coord;
+use ridechaos_core::sweep::{
+    Direction, GridOptions, Point, PointOutcome, PointSettings, Shard, Sweep, SweepMode,
+    SweepOutcome, SweepReport,
+};
+use ridechaos_io::{CsvWriter, FileSpec, IoError, Part, PartSink, Rows, Staging, Val};
+use ridechaos_models::vehicle::{Coord, ParamError, VehicleState, VehicleTask, STATE_LEN};
 use ridechaos_plot::{Axes, Curve, FigureSpec, FrequencyResponse, Panel};
 use serde_json::{json, Value};
 
-use super::{identity_coords, optional_column, read_table};
+use super::{
+    build_grid, check_points, identity_coords, optional_column, parse_coords, period_val,
+    read_table,
+};
+use crate::bad_input;
+use crate::limits::check_sweep_work;
+use crate::setup::Setup;
+
+/// Default forcing periods discarded per point.
+pub const DEFAULT_TRANSIENT: u64 = 20;
+/// Default forcing periods kept per point.
+pub const DEFAULT_PERIODS: u64 = 10;
+/// Default largest step: 20 steps per period of the tyre modes near 14 Hz.
+pub const DEFAULT_MAX_STEP: f64 = 1.0 / (20.0 * 14.0);
+
+/// Columns of `frequency_response.csv`.
+pub const RESPONSE_HEADER: [&str; 4] = ["freq_hz", "direction", "coord", "amplitude"];
+/// Columns of `points.csv`.
+pub const POINTS_HEADER: [&str; 6] = [
+    "index",
+    "freq_hz",
+    "direction",
+    "verdict",
+    "period",
+    "mle_per_s",
+];
+
+/// What to sweep.
+#[derive(Debug, Clone)]
+pub struct ResponseRequest {
+    /// Lowest forcing frequency (Hz).
+    pub from: f64,
+    /// Highest forcing frequency (Hz).
+    pub to: f64,
+    /// Frequency step (Hz): `f_i = from + i * step`.
+    pub step: f64,
+    /// The sweeps, in the order their points are counted (up first).
+    pub directions: Vec<Direction>,
+    /// Coordinates whose amplitude and section are recorded (state names).
+    pub coords: Vec<String>,
+    /// Relative change of amplitude between neighbouring steps that counts as a jump.
+    pub jump_threshold: f64,
+    /// Absolute floor of that change (m or rad).
+    pub jump_floor: f64,
+    /// Least transient per point (s).
+    pub min_transient_s: f64,
+    /// Least kept window per point (s).
+    pub min_window_s: f64,
+    /// Largest integration step (s).
+    pub max_step: f64,
+    /// Measure the maximal exponent at every point.
+    pub lyapunov: bool,
+    /// The part of the grid this run computes.
+    pub shard: Shard,
+}
+
+type Outcome = SweepOutcome<VehicleState, ParamError, IoError>;
+
+/// A validated frequency response, ready to run.
+pub struct Response {
+    /// The common settings, with the response's default window where none was given.
+    pub setup: Setup,
+    /// The recorded coordinates.
+    pub coords: Vec<Coord>,
+    /// Degrees of freedom of the model.
+    pub dof: usize,
+    /// The sweeps, up first.
+    pub sweeps: Vec<Sweep>,
+    /// What each point computes.
+    pub settings: PointSettings,
+    /// What identifies the run (staging folder and manifest).
+    pub identity: Value,
+    task: VehicleTask,
+}
+
+impl Response {
+    /// Check `request` against `setup` (its window defaults to [`DEFAULT_TRANSIENT`] and
+    /// [`DEFAULT_PERIODS`] where neither an option nor `--config` gives it) and size the work.
+    pub fn plan(mut setup: Setup, request: &ResponseRequest) -> Result<Response> {
+        if !setup.given.transient {
+            setup.transient = DEFAULT_TRANSIENT;
+        }
+        if !setup.given.periods {
+            setup.periods = DEFAULT_PERIODS;
+        }
+        for (value, option) in [
+            (request.min_transient_s, "--min-transient-s"),
+            (request.min_window_s, "--min-window-s"),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(bad_input(format!(
+                    "{option} {value}: must be a number of seconds >= 0"
+                )));
+            }
+        }
+        for (value, option) in [
+            (request.jump_threshold, "--jump-threshold"),
+            (request.jump_floor, "--jump-floor"),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(bad_input(format!("{option} {value}: must be >= 0")));
+            }
+        }
+        let vehicle = setup.sweep_vehicle()?;
+        let coords = parse_coords(&request.coords, &vehicle)?;
+        let grid = build_grid(
+            request.from,
+            request.to,
+            request.step,
+            &GridOptions::DEFAULT,
+        )?;
+        check_points(
+            &setup.params,
+            grid.values().map(|v| vec![("freq", v)]),
+            "--from/--to",
+        )?;
+        let sweeps = request
+            .directions
+            .iter()
+            .map(|&d| {
+                Sweep::new(grid, d, SweepMode::Continuation)
+                    .with_shard(request.shard)
+                    .map_err(|e| bad_input(e.to_string()))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let settings = setup.point_settings(
+            request.max_step,
+            request.lyapunov,
+            request.min_transient_s,
+            request.min_window_s,
+        );
+        check_sweep_work(
+            &setup,
+            &settings,
+            &[1.0 / grid.from(), 1.0 / grid.last()],
+            grid.len() * request.directions.len(),
+            0,
+        )?;
+        let mut identity = json!({
+            "command": "frequency-response",
+            "param": "freq",
+            "grid": {"from": grid.from(), "step": grid.step(), "count": grid.len()},
+            "mode": SweepMode::Continuation,
+            "directions": request.directions,
+            "coords": coords.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+            "jump_threshold": {"relative": request.jump_threshold, "absolute": request.jump_floor},
+            "parameters": setup.params_json(),
+            "seats": setup.seat_letters(),
+            "point": settings.json(),
+            "shard": request.shard.to_string(),
+        });
+        setup.note_tyre_contact(&mut identity);
+        let task = VehicleTask::new(
+            setup.params,
+            setup.seats,
+            vec!["freq".into()],
+            coords.clone(),
+            settings.clone(),
+            vehicle.dof(),
+        )
+        .with_tyre_contact(setup.road.tyre_contact);
+        Ok(Response {
+            setup,
+            coords,
+            dof: vehicle.dof(),
+            sweeps,
+            settings,
+            identity,
+            task,
+        })
+    }
+
+    /// Points over all sweeps, the whole grid once per direction.
+    pub fn grid_points(&self) -> usize {
+        self.sweeps.first().map_or(0, |s| s.grid().len()) * self.sweeps.len()
+    }
+
+    /// The files every sweep writes a part of.
+    pub fn files() -> [FileSpec; 2] {
+        let header = |names: &[&str]| names.iter().map(|s| s.to_string()).collect();
+        [
+            FileSpec {
+                name: "frequency_response.csv",
+                header: header(&RESPONSE_HEADER),
+            },
+            FileSpec {
+                name: "points.csv",
+                header: header(&POINTS_HEADER),
+            },
+        ]
+    }
+
+    /// One part of `staging` per sweep (what an earlier run left is kept, for `--resume`).
+    pub fn open_parts(&self, staging: &Staging) -> Result<Vec<Part<STATE_LEN>>> {
+        let files = Self::files();
+        Ok(self
+            .sweeps
+            .iter()
+            .map(|s| staging.part(s.direction().name(), &files, true))
+            .collect::<Result<Vec<_>, _>>()?)
+    }
+
+    /// Run the sweeps into `parts` (from [`Response::open_parts`]), at most `max_points`
+    /// points over all sweeps (the up sweep first), calling `on_point` after each point.
+    /// With two sweeps and `threads >= 2` they run side by side.
+    pub fn run(
+        &self,
+        parts: &mut [Part<STATE_LEN>],
+        max_points: Option<usize>,
+        on_point: &(dyn Fn() + Sync),
+    ) -> Result<Vec<SweepReport<VehicleState>>> {
+        let mut budget = max_points;
+        let limits: Vec<Option<usize>> = self
+            .sweeps
+            .iter()
+            .zip(parts.iter())
+            .map(|(s, p)| {
+                budget.map(|b| {
+                    let take = b.min(s.total() - p.done());
+                    budget = Some(b - take);
+                    take
+                })
+            })
+            .collect();
+        let run_one =
+            |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
+                let direction = sweep.direction();
+                let coords = &self.coords;
+                let format = move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords);
+                let control = part.control(limit);
+                let mut sink = PartSink::new(part, &format);
+                sweep.run(
+                    &self.task,
+                    &[0.0; STATE_LEN],
+                    &control,
+                    &mut sink,
+                    &mut |_, _| on_point(),
+                )
+            };
+        if parts.len() == 2 && self.setup.threads >= 2 {
+            let (first, second) = parts.split_at_mut(1);
+            let (up, down) = std::thread::scope(|scope| {
+                let down = scope.spawn(|| run_one(&self.sweeps[1], &mut second[0], limits[1]));
+                let up = run_one(&self.sweeps[0], &mut first[0], limits[0]);
+                (up, down.join())
+            });
+            let down = down.map_err(|_| anyhow!("the down sweep panicked"))?;
+            Ok(vec![
+                up.map_err(|e| anyhow!("{e}"))?,
+                down.map_err(|e| anyhow!("{e}"))?,
+            ])
+        } else {
+            self.sweeps
+                .iter()
+                .zip(parts.iter_mut())
+                .zip(&limits)
+                .map(|((s, p), &l)| run_one(s, p, l).map_err(|e| anyhow!("{e}")))
+                .collect()
+        }
+    }
+
+    /// Assemble the finished parts of `staging` and write the summary files into it; returns
+    /// the summary.
+    pub fn finish(&self, staging: &Staging) -> Result<Value> {
+        let names: Vec<&str> = self.sweeps.iter().map(|s| s.direction().name()).collect();
+        for file in &Self::files() {
+            staging.assemble(file.name, &file.header, &names)?;
+        }
+        write_summary(staging.path(), &self.identity)
+    }
+}
+
+/// The rows of one point: one amplitude per coordinate, then its verdict.
+fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord]) -> Vec<Rows> {
+    let dir = || Val::Text(direction.name().to_string());
+    let amplitudes = coords
+        .iter()
+        .zip(&o.amplitude)
+        .map(|(c, &a)| {
+            let a = if a.is_finite() {
+                Val::Num(a)
+            } else {
+                Val::Empty
+            };
+            vec![Val::Num(p.value), dir(), Val::Text(c.name.clone()), a]
+        })
+        .collect();
+    let verdict = vec![vec![
+        Val::Num(p.index as f64),
+        Val::Num(p.value),
+        dir(),
+        Val::Text(o.verdict_name().to_string()),
+        period_val(o),
+        Val::opt(o.mle_per_s),
+    ]];
+    vec![amplitudes, verdict]
+}
 
 /// Columns of `jumps.csv`.
 pub const JUMPS_HEADER: [&str; 6] = [
