@@ -346,10 +346,83 @@ fn frequency_response_both_ways_reports_jumps() {
     ));
     assert_eq!(jumps_csv.lines().count(), jumps.len() + 1);
     let points = text(out.join("points.csv"));
-    assert!(points.starts_with("index,freq_hz,direction,verdict,period,mle_per_s\n0,1.2,up,"));
+    assert!(points
+        .starts_with("index,freq_hz,direction,verdict,period,mle_per_s,section_period\n0,1.2,up,"));
     let features: Value = serde_json::from_slice(&read(out.join("features.json"))).unwrap();
     assert!(features["coords"]["z_b"]["hysteresis_bands"].is_array());
     assert!(out.join("frequency_response.png").is_file());
+}
+
+/// `verdict` and `section_period` of each row of a frequency response's `points.csv`.
+fn response_points(out: &Path) -> Vec<(String, String, String)> {
+    let points = text(out.join("points.csv"));
+    let mut lines = points.lines();
+    assert_eq!(
+        lines.next(),
+        Some("index,freq_hz,direction,verdict,period,mle_per_s,section_period")
+    );
+    lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[3].to_string(), c[4].to_string(), c[6].to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn frequency_response_confirms_orbits_only_when_asked() {
+    // 1.0-1.2 Hz up on the 11-DOF model: the section settles to period 1 at every step and
+    // the orbit there is stable.
+    let t = tmp();
+    let run = |name: &str, extra: &[&str]| -> (Vec<(String, String, String)>, Value) {
+        let out = t.path().join(name);
+        let output = ridechaos()
+            .args([
+                "frequency-response",
+                "--from",
+                "1",
+                "--to",
+                "1.2",
+                "--step",
+                "0.1",
+                "--coord",
+                "z_s",
+                "--json",
+                "--out",
+            ])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let summary: Value = serde_json::from_slice(&output.stdout).unwrap();
+        let features: Value = serde_json::from_slice(&read(out.join("features.json"))).unwrap();
+        assert_eq!(features["period_1_evidence"], summary["period_1_evidence"]);
+        (response_points(&out), summary)
+    };
+    // Default: no Newton, so no point is periodic; the repeating section is undetermined
+    // with its period in `section_period`, and the bands are read from it.
+    let (rows, summary) = run("section", &[]);
+    assert_eq!(rows.len(), 3);
+    for (verdict, period, section_period) in &rows {
+        assert_eq!(verdict, "undetermined");
+        assert_eq!(period, "");
+        assert_eq!(section_period, "1");
+    }
+    assert_eq!(summary["period_1_evidence"], "section");
+    assert_eq!(summary["non_period_1_bands"], serde_json::json!([]));
+    // --confirm-orbits: Newton confirms the stable period-1 orbit at every step.
+    let (rows, summary) = run("newton", &["--confirm-orbits"]);
+    for (verdict, period, section_period) in &rows {
+        assert_eq!((verdict.as_str(), period.as_str()), ("periodic", "1"));
+        assert_eq!(section_period, "1");
+    }
+    assert_eq!(summary["period_1_evidence"], "newton");
+    assert_eq!(summary["non_period_1_bands"], serde_json::json!([]));
 }
 
 #[test]

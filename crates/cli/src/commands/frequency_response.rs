@@ -71,6 +71,11 @@ pub struct FrequencyResponseArgs {
     /// Least kept window per point in seconds.
     #[arg(long, value_name = "S", default_value_t = 2.0)]
     pub min_window_s: f64,
+    /// Confirm each frequency's orbit by Newton shooting from its settled state (about
+    /// 120 ms a point on the 11-DOF model). Without it no point is `periodic`: a repeating
+    /// section is `undetermined`, its period in the `section_period` column.
+    #[arg(long)]
+    pub confirm_orbits: bool,
 }
 
 pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
@@ -92,6 +97,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         min_window_s: args.min_window_s,
         max_step: args.sweep.max_step(DEFAULT_MAX_STEP)?,
         lyapunov: args.sweep.lyapunov,
+        confirm_orbits: args.confirm_orbits,
         shard: args.sweep.shard()?,
     };
     let response = Response::plan(setup, &request)?;

@@ -67,6 +67,9 @@ pub struct PointOutcome {
     pub zero_one_k: Option<f64>,
     /// Distinct section points, when the period detection ran.
     pub distinct_points: Option<usize>,
+    /// Period (forcing periods) with which the section repeats, whether or not Newton
+    /// shooting confirmed an orbit (a candidate only, where confirmation is off).
+    pub section_period: Option<usize>,
     /// Per coordinate: its section samples `t = nT` of the kept window (the first, at the
     /// end of the transient, left out). Empty when diverged.
     pub section: Vec<Vec<f64>>,
@@ -95,6 +98,7 @@ impl PointOutcome {
             mle_per_s: None,
             zero_one_k: None,
             distinct_points: None,
+            section_period: None,
             section: vec![Vec::new(); coords],
             amplitude: vec![f64::NAN; coords],
         }

@@ -212,6 +212,7 @@ impl VehicleTask {
             mle_per_s: c.mle_per_s,
             zero_one_k: c.evidence.zero_one_k,
             distinct_points: c.evidence.distinct_section_points,
+            section_period: c.evidence.section_period,
             section,
             amplitude,
         };

@@ -8,7 +8,15 @@
 //! files. The files: `frequency_response.csv` (`freq_hz, direction, coord, amplitude`: the
 //! up sweep first, each in visiting order, a point's coordinates in `--coord` order; the
 //! amplitude is empty at a diverged point), `points.csv` (`index, freq_hz, direction,
-//! verdict, period, mle_per_s`), `jumps.csv`, `features.json` and `frequency_response.png`.
+//! verdict, period, mle_per_s, section_period`), `jumps.csv`, `features.json` and
+//! `frequency_response.png`.
+//!
+//! By default no orbit is confirmed by Newton shooting (about 120 ms a point on the 11-DOF
+//! model, some 40 min for the 0.01-10 Hz grid up and down): no point is then `periodic`, a
+//! point whose section repeats is `undetermined` with its `section_period`, and the bands
+//! that are not period-1 are read from the section period (`period_1_evidence: "section"`).
+//! With [`ResponseRequest::confirm_orbits`] Newton runs from each frequency's settled state
+//! and the bands are read from the confirmed orbits (`"newton"`).
 
 use std::path::Path;
 
@@ -41,13 +49,14 @@ pub const DEFAULT_MAX_STEP: f64 = 1.0 / (20.0 * 14.0);
 /// Columns of `frequency_response.csv`.
 pub const RESPONSE_HEADER: [&str; 4] = ["freq_hz", "direction", "coord", "amplitude"];
 /// Columns of `points.csv`.
-pub const POINTS_HEADER: [&str; 6] = [
+pub const POINTS_HEADER: [&str; 7] = [
     "index",
     "freq_hz",
     "direction",
     "verdict",
     "period",
     "mle_per_s",
+    "section_period",
 ];
 
 /// What to sweep.
@@ -75,6 +84,9 @@ pub struct ResponseRequest {
     pub max_step: f64,
     /// Measure the maximal exponent at every point.
     pub lyapunov: bool,
+    /// Confirm each frequency's orbit by Newton shooting from its settled state (else no
+    /// point is called periodic).
+    pub confirm_orbits: bool,
     /// The part of the grid this run computes.
     pub shard: Shard,
 }
@@ -172,10 +184,11 @@ impl Response {
             "parameters": setup.params_json(),
             "seats": setup.seat_letters(),
             "point": settings.json(),
+            "confirm_orbits": request.confirm_orbits,
             "shard": request.shard.to_string(),
         });
         setup.note_tyre_contact(&mut identity);
-        let task = VehicleTask::new(
+        let mut task = VehicleTask::new(
             setup.params,
             setup.seats,
             vec!["freq".into()],
@@ -184,6 +197,9 @@ impl Response {
             vehicle.dof(),
         )
         .with_tyre_contact(setup.road.tyre_contact);
+        if !request.confirm_orbits {
+            task = task.without_orbit_confirmation();
+        }
         Ok(Response {
             setup,
             coords,
@@ -317,6 +333,7 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
         Val::Text(o.verdict_name().to_string()),
         period_val(o),
         Val::opt(o.mle_per_s),
+        Val::opt(o.section_period.map(|k| k as f64)),
     ]];
     vec![amplitudes, verdict]
 }
@@ -433,16 +450,19 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
         plot_jumps.push(marks);
     }
     jumps_csv.finish()?;
-    let irregular = non_period_one_bands(dir)?;
+    let evidence = Period1Evidence::of(identity);
+    let irregular = non_period_one_bands(dir, evidence)?;
     let summary = json!({
         "jumps": all_jumps,
         "hysteresis_bands": all_bands,
         "non_period_1_bands": irregular,
+        "period_1_evidence": evidence.name(),
     });
     let file = json!({
         "threshold": threshold,
         "coords": features,
         "non_period_1_bands": irregular,
+        "period_1_evidence": evidence.name(),
     });
     ridechaos_io::write_atomic(
         dir.join("features.json"),
@@ -452,13 +472,44 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
     Ok(summary)
 }
 
-/// Maximal runs of grid points, per direction, where the motion is not period-1.
-fn non_period_one_bands(dir: &Path) -> Result<Vec<Value>> {
+/// What makes a point period-1 in the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Period1Evidence {
+    /// A period-1 orbit confirmed by Newton shooting (`periodic`, period 1).
+    Newton,
+    /// A section that repeats with period 1 (no orbit confirmed).
+    Section,
+}
+
+impl Period1Evidence {
+    /// The evidence of the run that `identity` describes.
+    fn of(identity: &Value) -> Period1Evidence {
+        if identity["confirm_orbits"].as_bool() == Some(true) {
+            Period1Evidence::Newton
+        } else {
+            Period1Evidence::Section
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Period1Evidence::Newton => "newton",
+            Period1Evidence::Section => "section",
+        }
+    }
+}
+
+/// Maximal runs of grid points, per direction, where the motion is not period-1 (by
+/// `evidence`) nor an equilibrium.
+fn non_period_one_bands(dir: &Path, evidence: Period1Evidence) -> Result<Vec<Value>> {
     let table = read_table(dir, "points.csv")?;
     let freq = table.column_f64("freq_hz")?;
     let dirs = table.column_text("direction")?;
     let verdicts = table.column_text("verdict")?;
-    let periods = optional_column(&table, "period")?;
+    let periods = match evidence {
+        Period1Evidence::Newton => optional_column(&table, "period")?,
+        Period1Evidence::Section => optional_column(&table, "section_period")?,
+    };
     let mut bands = Vec::new();
     for direction in ["up", "down"] {
         let mut rows: Vec<usize> = (0..freq.len()).filter(|&r| dirs[r] == direction).collect();
@@ -466,8 +517,9 @@ fn non_period_one_bands(dir: &Path) -> Result<Vec<Value>> {
         let mut start: Option<usize> = None;
         let mut last = 0;
         for &r in &rows {
-            let regular = verdicts[r] == "periodic" && periods[r] == Some(1.0)
-                || verdicts[r] == "equilibrium";
+            let period_1 = periods[r] == Some(1.0)
+                && (evidence == Period1Evidence::Section || verdicts[r] == "periodic");
+            let regular = period_1 || verdicts[r] == "equilibrium";
             if regular {
                 if let Some(s) = start.take() {
                     bands.push(band(
