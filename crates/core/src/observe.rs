@@ -33,6 +33,17 @@ impl<X, O: Observer<X> + ?Sized> Observer<X> for &mut O {
     }
 }
 
+/// Observes through the observer when there is one.
+impl<X, O: Observer<X>> Observer<X> for Option<O> {
+    #[inline]
+    fn on_step(&mut self, step: &Step<'_, X>) -> Control {
+        match self {
+            Some(o) => o.on_step(step),
+            None => Control::Continue,
+        }
+    }
+}
+
 impl<X, A: Observer<X>, B: Observer<X>> Observer<X> for (A, B) {
     #[inline]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {

@@ -77,6 +77,22 @@ pub fn simulate_from<S: System>(
     simulate_observed(system, integrator, t0, y0, window, &mut ())
 }
 
+/// As [`simulate_from`], also handing every accepted step of the kept window (those
+/// starting at or after the end of the transient, as the extremes see them) to `kept`.
+/// The integration and the trajectory are those of [`simulate_from`], bit for bit.
+pub fn simulate_from_observed<S: System, O: Observer<S::State>>(
+    system: &S,
+    integrator: &Integrator,
+    t0: f64,
+    y0: S::State,
+    window: &Window,
+    kept: &mut O,
+) -> Result<Trajectory<S::State>, IntegrationError> {
+    let plan = Plan::new(time_scale(system), t0, window);
+    let mut kept = plan.kept_steps(time_scale(system), kept);
+    simulate_observed(system, integrator, t0, y0, window, &mut kept)
+}
+
 /// As [`simulate_from`], also handing every step to `extra`.
 fn simulate_observed<S: System, O: Observer<S::State>>(
     system: &S,
@@ -105,8 +121,10 @@ fn simulate_observed<S: System, O: Observer<S::State>>(
 /// section and the extremes are recorded as usual. `on_sample` may stop the integration by
 /// returning [`Control::Stop`]; the trajectory then ends early (`t_end` is where it stopped).
 /// `on_step` sees the end time (s) of every accepted step, transient included, for progress
-/// reports.
-pub fn simulate_streaming<S: System>(
+/// reports; `kept` sees every accepted step of the kept window (as in
+/// [`simulate_from_observed`]).
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_streaming<S: System, O: Observer<S::State>>(
     system: &S,
     integrator: &Integrator,
     t0: f64,
@@ -114,6 +132,7 @@ pub fn simulate_streaming<S: System>(
     window: &Window,
     on_sample: impl FnMut(f64, &S::State) -> Control,
     on_step: impl FnMut(f64),
+    kept: &mut O,
 ) -> Result<Trajectory<S::State>, IntegrationError> {
     let period = time_scale(system);
     let plan = Plan::new(period, t0, window);
@@ -125,7 +144,10 @@ pub fn simulate_streaming<S: System>(
         return Ok(Trajectory::at_rest(period, t0, y0));
     }
     let series = GridStream::new(plan.dt, plan.first_sample, plan.samples, on_sample);
-    let mut observed = (series, StepTimes(on_step));
+    let mut observed = (
+        (series, StepTimes(on_step)),
+        plan.kept_steps(period, kept),
+    );
     run(system, integrator, t0, y0, window, &plan, &mut observed)
 }
 
@@ -170,6 +192,16 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// `observer` seeing only the steps of the kept window.
+    fn kept_steps<O>(&self, period: f64, observer: O) -> SkipTransient<O> {
+        SkipTransient {
+            t_start: self.first as f64 * period,
+            inner: observer,
+        }
+    }
+}
+
 impl<X: Copy> Trajectory<X> {
     /// No time elapsed: every record is the initial state.
     fn at_rest(period: f64, t0: f64, y0: X) -> Trajectory<X> {
@@ -202,10 +234,7 @@ fn run<S: System, O: Observer<S::State>>(
     let period = time_scale(system);
     let mut section = GridSampler::<S::State>::new(period, plan.first, window.kept_periods + 1);
     let mut stepper = integrator.stepper(t0, y0, period, window.max_step);
-    let mut extremes = SkipTransient {
-        t_start: plan.first as f64 * period,
-        inner: Extremes::new(),
-    };
+    let mut extremes = plan.kept_steps(period, Extremes::new());
     let mut observers = ((series, &mut section), &mut extremes);
     integrate(system, &mut stepper, plan.t_end, &mut observers)?;
     let Extremes { min, max, .. } = extremes.inner;

@@ -635,3 +635,69 @@ fn hyperplane_section_finds_the_crossings_of_a_harmonic_oscillator() {
         }
     }
 }
+
+/// Records the time span `(t_prev, t)` (s) of every step it sees.
+#[derive(Default)]
+struct Spans(Vec<(f64, f64)>);
+
+impl<X> Observer<X> for Spans {
+    fn on_step(&mut self, step: &Step<'_, X>) -> Control {
+        self.0.push((step.t_prev, step.t));
+        Control::Continue
+    }
+}
+
+#[test]
+fn simulate_from_observed_hands_over_exactly_the_kept_steps_and_changes_nothing() {
+    use ridechaos_core::integrate::Integrator;
+    use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Window};
+    let system = ForcedLinearOscillator {
+        zeta: 0.1,
+        omega_n: 1.0,
+        force: 1.0,
+        omega: 0.8,
+    };
+    let period = 2.0 * PI / 0.8;
+    let window = Window {
+        transient_periods: 3,
+        kept_periods: 4,
+        samples_per_period: 10,
+        max_step: f64::INFINITY,
+    };
+    for integrator in [
+        Integrator::Rk4 {
+            steps_per_period: 50,
+        },
+        Integrator::Dop853 {
+            rtol: 1e-9,
+            atol: 1e-12,
+        },
+    ] {
+        let mut kept = Spans::default();
+        let observed =
+            simulate_from_observed(&system, &integrator, 0.0, [0.0, 0.0], &window, &mut kept)
+                .unwrap();
+        // Every step of the run, counted independently of the simulation.
+        let mut all = Spans::default();
+        let mut stepper = integrator.stepper(0.0, [0.0, 0.0], period, f64::INFINITY);
+        integrate(&system, &mut stepper, 7.0 * period, &mut all).unwrap();
+        let first_kept = all
+            .0
+            .iter()
+            .position(|&(t_prev, _)| (t_prev - 3.0 * period).abs() < 1e-9 * period)
+            .expect("a step starts at the end of the transient");
+        assert_eq!(kept.0, all.0[first_kept..], "{integrator:?}");
+        if let Integrator::Rk4 { .. } = integrator {
+            assert_eq!(kept.0.len(), 4 * 50);
+        }
+        assert!((kept.0.last().unwrap().1 - 7.0 * period).abs() < 1e-9 * period);
+        let plain = simulate_from(&system, &integrator, 0.0, [0.0, 0.0], &window).unwrap();
+        assert_eq!(observed.times, plain.times);
+        assert_eq!(observed.states, plain.states);
+        assert_eq!(observed.section, plain.section);
+        assert_eq!(observed.final_state, plain.final_state);
+        assert_eq!(observed.min_state, plain.min_state);
+        assert_eq!(observed.max_state, plain.max_state);
+        assert_eq!(observed.t_end, plain.t_end);
+    }
+}

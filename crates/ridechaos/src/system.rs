@@ -9,8 +9,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::problems::{Duffing, ForcedLinearOscillator, Lorenz, Rossler, Torus};
-use ridechaos_core::simulation::{time_scale, Window};
-use ridechaos_core::Linearized;
+use ridechaos_core::simulation::{simulate_from_observed, time_scale, Trajectory, Window};
+use ridechaos_core::{IntegrationError, Linearized};
+use ridechaos_models::vehicle::{ContactStats, ContactTally};
 use ridechaos_io::format_f64;
 use serde_json::{json, Map, Value};
 
@@ -175,6 +176,53 @@ impl<S: Linearized<N>, const N: usize> Model<S, N> {
         self.is_vehicle()
             .then(|| self.setup.vehicle().ok())
             .flatten()
+    }
+
+    /// The simulation of `window` from `(0, y0)` ([`simulate`](ridechaos_core::simulation::simulate)'s
+    /// result, bit for bit) and, for the vehicle, its contact statistics over every step of
+    /// the kept window (`None` for a validation system or when the simulation failed).
+    #[allow(clippy::type_complexity)]
+    pub fn simulate_with_contact(
+        &self,
+        window: &Window,
+    ) -> (
+        Result<Trajectory<[f64; N]>, IntegrationError>,
+        Option<ContactStats>,
+    ) {
+        let vehicle = self.vehicle();
+        let mut tally = vehicle.as_ref().map(ContactTally::new);
+        let trajectory = simulate_from_observed(
+            &self.system,
+            &self.setup.integrator,
+            0.0,
+            self.y0,
+            window,
+            &mut tally,
+        );
+        let stats = tally.filter(|_| trajectory.is_ok()).map(|t| t.stats());
+        (trajectory, stats)
+    }
+
+    /// The vehicle's contact statistics over the kept window, from a simulation of its own:
+    /// for analyses whose integration is not the state's alone (the exponents'). The same
+    /// numbers as [`Model::simulate_with_contact`] gives over the same window.
+    pub fn contact_over_window(&self) -> Option<ContactStats> {
+        if !self.is_vehicle() {
+            return None;
+        }
+        self.simulate_with_contact(&self.window(0)).1
+    }
+
+    /// Adds to the JSON object `summary`, for the vehicle, the tyre law (`tyre_contact`) and
+    /// the per-wheel statistics (`contact`, when there are any); nothing for a validation
+    /// system.
+    pub fn note_contact(&self, summary: &mut Value, stats: Option<&ContactStats>) {
+        if let (true, Value::Object(map)) = (self.is_vehicle(), summary) {
+            map.insert("tyre_contact".into(), json!(self.setup.road.tyre_contact));
+            if let Some(stats) = stats {
+                map.insert("contact".into(), json!(stats));
+            }
+        }
     }
 
     /// Number of active state components.

@@ -29,6 +29,7 @@ pub fn column_unit(name: &str) -> String {
         "weighted_rms" | "unweighted_rms" | "mtvv" => "m/s^2",
         "vdv" => "m/s^1.75",
         "travel_rms" | "travel_peak" => "m",
+        _ if name.starts_with("longest_flight_s_") => "s",
         _ if name.ends_with("_per_s") => "1/s",
         _ if name.ends_with("_hz") => "Hz",
         _ if name.ends_with("_db") => "dB",

@@ -3,12 +3,10 @@
 use anyhow::Result;
 use clap::Args;
 use ridechaos_core::analysis::autocorr::autocorrelation;
-use ridechaos_core::simulation::simulate;
 use ridechaos_core::Linearized;
 use ridechaos_plot::{autocorrelation as autocorrelation_figure, Curve, FigureSpec};
 use serde_json::json;
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
@@ -90,12 +88,8 @@ impl Analysis for Autocorr<'_> {
         }
         let max_lag = ((max_lag_s / dt).round() as usize).clamp(1, samples - 1);
         let output = Output::begin_for(&args.sim.options(), "autocorr")?;
-        let trajectory = simulate(
-            &model.system,
-            &model.setup.integrator,
-            model.y0,
-            &model.window(spp),
-        )?;
+        let (trajectory, contact) = model.simulate_with_contact(&model.window(spp));
+        let trajectory = trajectory?;
         let series: Vec<f64> = trajectory.states.iter().map(|y| y[coord]).collect();
         let acf = autocorrelation(&series, dt, max_lag)
             .map_err(|e| anyhow::anyhow!("autocorrelation of {}: {e}", model.names[coord]))?;
@@ -134,7 +128,9 @@ impl Analysis for Autocorr<'_> {
             }),
         )?;
         if model.setup.json {
-            print_json(&json!({
+            super::print_json_with_contact(
+                &model,
+                json!({
                 "decorrelation_time_s": decorrelation,
                 "decorrelation_threshold": args.threshold,
                 "first_zero_crossing_s": zero,
@@ -142,7 +138,9 @@ impl Analysis for Autocorr<'_> {
                 "variance": acf.variance,
                 "out": path,
                 "elapsed_s": elapsed,
-            }));
+            }),
+                contact.as_ref(),
+            );
         } else {
             eprintln!(
                 "|R| stays below {} from lag {} s; first zero crossing at {} s; wrote {}",
@@ -151,6 +149,7 @@ impl Analysis for Autocorr<'_> {
                 zero.map_or("(none)".into(), |t| format!("{t:.4}")),
                 path.display()
             );
+            super::print_contact(contact.as_ref());
         }
         Ok(())
     }

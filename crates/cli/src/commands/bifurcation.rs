@@ -16,7 +16,9 @@ use crate::args::{DirectionArg, ModeArg, SweepArgs};
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
 use ridechaos::limits::check_sweep_work;
-use ridechaos::sweep::{build_grid, check_param, check_points, parse_coords, period_val};
+use ridechaos::sweep::{
+    build_grid, check_param, check_points, parse_coords, period_val, ExtraColumns,
+};
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
@@ -129,6 +131,7 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         vehicle.dof(),
     )
     .with_tyre_contact(setup.road.tyre_contact);
+    let extra = ExtraColumns::of(&task);
     let files = [
         FileSpec {
             name: "bifurcation.csv",
@@ -136,12 +139,12 @@ pub fn run(args: &BifurcationArgs) -> Result<()> {
         },
         FileSpec {
             name: "points.csv",
-            header: header(&POINTS_HEADER),
+            header: extra.header(&POINTS_HEADER),
         },
     ];
     let mut part = staging.part("sweep", &files, mode == SweepMode::Continuation)?;
     let bar = Bar::new(sweep.total(), part.done(), setup.json);
-    let format = |p: &Point, o: &PointOutcome| point_rows(p, o, &coords);
+    let format = |p: &Point, o: &PointOutcome| point_rows(p, o, &coords, &extra);
     let control = part.control(args.sweep.max_points);
     let report = {
         let mut sink = PartSink::new(&mut part, &format);
@@ -206,8 +209,8 @@ pub fn forcing_periods(base: &Params, values: &[(&str, f64)]) -> Vec<f64> {
         .collect()
 }
 
-/// The rows of one point: its samples, then its verdict.
-fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
+/// The rows of one point: its samples, then its verdict (with the task's extra columns).
+fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord], extra: &ExtraColumns) -> Vec<Rows> {
     let samples = coords
         .iter()
         .zip(&o.section)
@@ -217,7 +220,7 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
                 .map(|&v| vec![Val::Num(p.value), Val::Text(c.name.clone()), Val::Num(v)])
         })
         .collect();
-    let verdict = vec![vec![
+    let mut verdict = vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
         Val::Text(o.verdict_name().to_string()),
@@ -225,8 +228,9 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
         Val::opt(o.mle_per_s),
         Val::opt(o.zero_one_k),
         Val::opt(o.distinct_points.map(|n| n as f64)),
-    ]];
-    vec![samples, verdict]
+    ];
+    extra.push_cells(&mut verdict, o);
+    vec![samples, vec![verdict]]
 }
 
 /// The summary of a finished sweep in `dir`: the ride metrics' or the verdicts'.

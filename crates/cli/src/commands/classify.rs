@@ -8,7 +8,6 @@ use ridechaos_core::analysis::classify::{
     classify_trajectory, Classification, ClassifySettings, Indicators,
 };
 use ridechaos_core::analysis::spectrum::{periodogram, PeriodogramParams};
-use ridechaos_core::simulation::simulate;
 use ridechaos_core::Linearized;
 use ridechaos_plot::{four_panel, FigureSpec, FourPanel, VLine};
 use serde_json::{json, Value};
@@ -129,7 +128,7 @@ impl Analysis for Classify<'_> {
             ),
             model.setup.json,
         );
-        let trajectory = simulate(&model.system, &model.setup.integrator, model.y0, &window);
+        let (trajectory, contact) = model.simulate_with_contact(&window);
         let classification = match &trajectory {
             Ok(tr) => classify_trajectory(
                 &model.system,
@@ -143,6 +142,7 @@ impl Analysis for Classify<'_> {
         };
         progress.finish();
         let mut summary = serde_json::to_value(&classification)?;
+        model.note_contact(&mut summary, contact.as_ref());
 
         let mut path = None;
         if let Some(output) = output {
@@ -223,6 +223,7 @@ impl Analysis for Classify<'_> {
         } else {
             println!("{}", model.context());
             print_summary(&model.names[coord], &classification);
+            super::print_contact(contact.as_ref());
             if let Some(p) = &path {
                 eprintln!("wrote {}", p.display());
             }

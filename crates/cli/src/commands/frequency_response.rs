@@ -22,7 +22,9 @@ use crate::args::SweepArgs;
 use crate::bad_input;
 use crate::progress::{report_stopped, Bar};
 use ridechaos::limits::check_sweep_work;
-use ridechaos::sweep::{build_grid, check_points, config_sets, parse_coords, period_val};
+use ridechaos::sweep::{
+    build_grid, check_points, config_sets, parse_coords, period_val, ExtraColumns,
+};
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, Part, PartSink, Rows, Val};
 use ridechaos_models::vehicle::{Coord, VehicleTask};
@@ -209,6 +211,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         vehicle.dof(),
     )
     .with_tyre_contact(setup.road.tyre_contact);
+    let extra = ExtraColumns::of(&task);
     let files = [
         FileSpec {
             name: "frequency_response.csv",
@@ -216,7 +219,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         },
         FileSpec {
             name: "points.csv",
-            header: header(&POINTS_HEADER),
+            header: extra.header(&POINTS_HEADER),
         },
     ];
     let mut parts = directions
@@ -241,8 +244,8 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         .collect();
     let run_one = |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
         let direction = sweep.direction();
-        let coords = &coords;
-        let format = move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords);
+        let (coords, extra) = (&coords, &extra);
+        let format = move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords, extra);
         let control = part.control(limit);
         let mut sink = PartSink::new(part, &format);
         sweep.run(
@@ -304,8 +307,15 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
     Ok(())
 }
 
-/// The rows of one point: one amplitude per coordinate, then its verdict.
-fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord]) -> Vec<Rows> {
+/// The rows of one point: one amplitude per coordinate, then its verdict (with the task's
+/// extra columns).
+fn point_rows(
+    p: &Point,
+    o: &PointOutcome,
+    direction: Direction,
+    coords: &[Coord],
+    extra: &ExtraColumns,
+) -> Vec<Rows> {
     let dir = || Val::Text(direction.name().to_string());
     let amplitudes = coords
         .iter()
@@ -319,13 +329,14 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
             vec![Val::Num(p.value), dir(), Val::Text(c.name.clone()), a]
         })
         .collect();
-    let verdict = vec![vec![
+    let mut verdict = vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
         dir(),
         Val::Text(o.verdict_name().to_string()),
         period_val(o),
         Val::opt(o.mle_per_s),
-    ]];
-    vec![amplitudes, verdict]
+    ];
+    extra.push_cells(&mut verdict, o);
+    vec![amplitudes, vec![verdict]]
 }

@@ -9,7 +9,6 @@ use ridechaos_core::Linearized;
 use ridechaos_plot::{lyapunov as lyapunov_figure, Curve, FigureSpec};
 use serde_json::json;
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
@@ -123,6 +122,8 @@ impl Analysis for Lyapunov<'_> {
             Some(k) => exponents::<S, N, M>(&model.system, model.y0, k, &settings)?,
             None => max_exponent(&model.system, model.y0, &settings)?,
         };
+        // The exponents integrate a tangent state: the contact comes from the state alone.
+        let contact = model.contact_over_window();
         let check = if args.check {
             Some(max_exponent_two_trajectories(
                 &model.system,
@@ -204,7 +205,9 @@ impl Analysis for Lyapunov<'_> {
         )?;
         let two = check.as_ref().map(|c| c.maximal());
         if model.setup.json {
-            print_json(&json!({
+            super::print_json_with_contact(
+                &model,
+                json!({
                 "mle_per_s": result.maximal(),
                 "exponents_per_s": result.exponents,
                 "converged": c.converged,
@@ -213,7 +216,9 @@ impl Analysis for Lyapunov<'_> {
                 "mle_two_trajectory_per_s": two,
                 "out": path,
                 "elapsed_s": elapsed,
-            }));
+            }),
+                contact.as_ref(),
+            );
         } else {
             let list: Vec<String> = result.exponents.iter().map(|e| format!("{e:.5}")).collect();
             eprintln!(
@@ -229,6 +234,7 @@ impl Analysis for Lyapunov<'_> {
                 two.map_or(String::new(), |m| format!("; two-trajectory {m:.5}")),
                 path.display()
             );
+            super::print_contact(contact.as_ref());
         }
         Ok(())
     }

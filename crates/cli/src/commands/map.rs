@@ -19,7 +19,8 @@ use crate::commands::bifurcation::forcing_periods;
 use crate::progress::{report_stopped, Bar};
 use ridechaos::limits::check_sweep_work;
 use ridechaos::sweep::{
-    build_grid, check_param, check_points, parse_coords, period_val, MAX_SWEEP_POINTS,
+    build_grid, check_param, check_points, parse_coords, period_val, ExtraColumns,
+    MAX_SWEEP_POINTS,
 };
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, PartSink, Rows, Val};
@@ -73,14 +74,16 @@ pub struct MapArgs {
 /// Columns of `map.csv` before the amplitudes.
 const LEADING: [&str; 6] = ["row", "col", "param", "param2", "verdict", "period"];
 
-/// The header of `map.csv` for `coords`.
-pub fn map_header(coords: &[String]) -> Vec<String> {
-    LEADING
+/// The header of `map.csv` for `coords`, then the task's extra columns.
+pub fn map_header(coords: &[String], extra: &ExtraColumns) -> Vec<String> {
+    let amplitudes: Vec<String> = coords.iter().map(|c| format!("amplitude_{c}")).collect();
+    let leading: Vec<&str> = LEADING
         .iter()
-        .map(|s| s.to_string())
-        .chain(coords.iter().map(|c| format!("amplitude_{c}")))
-        .chain(std::iter::once("mle_per_s".to_string()))
-        .collect()
+        .copied()
+        .chain(amplitudes.iter().map(String::as_str))
+        .chain(std::iter::once("mle_per_s"))
+        .collect();
+    extra.header(&leading)
 }
 
 pub fn run(args: &MapArgs) -> Result<()> {
@@ -171,13 +174,14 @@ pub fn run(args: &MapArgs) -> Result<()> {
         vehicle.dof(),
     )
     .with_tyre_contact(setup.road.tyre_contact);
+    let extra = ExtraColumns::of(&task);
     let files = [FileSpec {
         name: "map.csv",
-        header: map_header(&names),
+        header: map_header(&names, &extra),
     }];
     let mut part = staging.part("map", &files, mode == SweepMode::Continuation)?;
     let bar = Bar::new(sweep.total(), part.done(), setup.json);
-    let format = |c: &Cell, o: &PointOutcome| cell_rows(c, o);
+    let format = |c: &Cell, o: &PointOutcome| cell_rows(c, o, &extra);
     let control = part.control(args.sweep.max_points);
     let report = {
         let mut sink = PartSink::new(&mut part, &format);
@@ -217,7 +221,7 @@ pub fn run(args: &MapArgs) -> Result<()> {
     Ok(())
 }
 
-fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
+fn cell_rows(c: &Cell, o: &PointOutcome, extra: &ExtraColumns) -> Vec<Rows> {
     let mut row = vec![
         Val::Num(c.row as f64),
         Val::Num(c.col as f64),
@@ -228,6 +232,7 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
     ];
     row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));
     row.push(Val::opt(o.mle_per_s));
+    extra.push_cells(&mut row, o);
     vec![vec![row]]
 }
 

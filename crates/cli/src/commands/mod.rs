@@ -57,6 +57,24 @@ pub fn run(cli: Cli) -> Result<()> {
 
 pub use ridechaos::output::print_json;
 
+/// Prints an analysis summary as JSON, with the vehicle's tyre law and contact statistics
+/// (`tyre_contact`, `contact`) added; a validation system's summary as it is.
+pub fn print_json_with_contact<S: ridechaos_core::Linearized<N>, const N: usize>(
+    model: &ridechaos::system::Model<S, N>,
+    mut summary: serde_json::Value,
+    contact: Option<&ridechaos_models::vehicle::ContactStats>,
+) {
+    model.note_contact(&mut summary, contact);
+    print_json(&summary);
+}
+
+/// One line per wheel that flew or was held down by the road (standard error), if counted.
+pub fn print_contact(contact: Option<&ridechaos_models::vehicle::ContactStats>) {
+    if let Some(stats) = contact {
+        ride::print_contact(stats);
+    }
+}
+
 /// Opens the staging folder of a sweep writing `--out` (default `out/<folder>`), honouring
 /// `--force`; with `--resume` of a sweep that `--out` already holds finished, with exactly
 /// these settings, says so and returns `None`: nothing is recomputed.

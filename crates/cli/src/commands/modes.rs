@@ -3,12 +3,10 @@
 
 use anyhow::Result;
 use clap::Args;
-use ridechaos_core::simulation::simulate;
 use ridechaos_core::Linearized;
 use ridechaos_plot::{modes as modes_figure, FigureSpec};
 use serde_json::{json, Map, Value};
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
@@ -76,12 +74,8 @@ impl Analysis for Modes<'_> {
             .map(|(name, _)| model.coord(Some(name)))
             .collect::<Result<_>>()?;
         let output = Output::begin_for(&args.sim.options(), "modes")?;
-        let trajectory = simulate(
-            &model.system,
-            &model.setup.integrator,
-            model.y0,
-            &model.window(spp),
-        )?;
+        let (trajectory, contact) = model.simulate_with_contact(&model.window(spp));
+        let trajectory = trajectory?;
         let series: Vec<Vec<f64>> = indices
             .iter()
             .map(|&i| trajectory.states.iter().map(|y| y[i]).collect())
@@ -138,15 +132,20 @@ impl Analysis for Modes<'_> {
             }),
         )?;
         if model.setup.json {
-            print_json(&json!({
+            super::print_json_with_contact(
+                &model,
+                json!({
                 "samples": rows.len(),
                 "rms_about_mean": Value::Object(rms),
                 "peak_to_peak": Value::Object(range),
                 "out": path,
                 "elapsed_s": elapsed,
-            }));
+            }),
+                contact.as_ref(),
+            );
         } else {
             eprintln!("wrote {} ({} samples)", path.display(), rows.len());
+            super::print_contact(contact.as_ref());
         }
         Ok(())
     }

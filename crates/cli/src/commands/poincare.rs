@@ -5,12 +5,12 @@ use clap::Args;
 use ridechaos_core::analysis::period::{detect_period, PeriodParams};
 use ridechaos_core::integrate::integrate;
 use ridechaos_core::observe::{Crossing, HyperplaneSection, SkipTransient};
-use ridechaos_core::simulation::{simulate, time_scale};
+use ridechaos_core::simulation::time_scale;
 use ridechaos_core::Linearized;
+use ridechaos_models::vehicle::{ContactStats, ContactTally};
 use ridechaos_plot::{poincare_map, FigureSpec};
 use serde_json::{json, Value};
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use ridechaos::limits::{check_kept, check_series_work, Need};
@@ -67,13 +67,15 @@ impl From<CrossingArg> for Crossing {
     }
 }
 
-/// Crossings of `y[index] = level` after the transient of `window`.
+/// Crossings of `y[index] = level` after the transient of `window`, and the vehicle's
+/// contact statistics over the same steps.
+#[allow(clippy::type_complexity)]
 fn hyperplane_section<S: Linearized<N>, const N: usize>(
     model: &Model<S, N>,
     index: usize,
     level: f64,
     crossing: Crossing,
-) -> Result<(Vec<f64>, Vec<[f64; N]>, f64)> {
+) -> Result<(Vec<f64>, Vec<[f64; N]>, f64, Option<ContactStats>)> {
     let window = model.window(0);
     let period = time_scale(&model.system);
     let t_start = window.transient_periods as f64 * period;
@@ -82,12 +84,22 @@ fn hyperplane_section<S: Linearized<N>, const N: usize>(
         .setup
         .integrator
         .stepper(0.0, model.y0, period, window.max_step);
+    let vehicle = model.vehicle();
     let mut observer = SkipTransient {
         t_start,
-        inner: HyperplaneSection::new(index, level, crossing),
+        inner: (
+            HyperplaneSection::new(index, level, crossing),
+            vehicle.as_ref().map(ContactTally::new),
+        ),
     };
     integrate(&model.system, &mut stepper, t_end, &mut observer)?;
-    Ok((observer.inner.times, observer.inner.states, period))
+    let (section, tally) = observer.inner;
+    Ok((
+        section.times,
+        section.states,
+        period,
+        tally.map(|t| t.stats()),
+    ))
 }
 
 pub fn run(args: &PoincareArgs) -> Result<()> {
@@ -131,16 +143,12 @@ impl Analysis for Poincare<'_> {
         )?;
         check_series_work(&model.setup, model.period(), 1, N, 1.0, "")?;
         let output = Output::begin_for(&args.sim.options(), "poincare")?;
-        let (section_times, section, period) = match plane {
+        let (section_times, section, period, contact) = match plane {
             Some((index, level)) => hyperplane_section(&model, index, level, args.crossing.into())?,
             None => {
-                let t = simulate(
-                    &model.system,
-                    &model.setup.integrator,
-                    model.y0,
-                    &model.window(0),
-                )?;
-                (t.section_times, t.section, t.period)
+                let (t, contact) = model.simulate_with_contact(&model.window(0));
+                let t = t?;
+                (t.section_times, t.section, t.period, contact)
             }
         };
         if let (Some((index, level)), true) = (plane, section.is_empty()) {
@@ -221,14 +229,18 @@ impl Analysis for Poincare<'_> {
             }),
         )?;
         if model.setup.json {
-            print_json(&json!({
+            super::print_json_with_contact(
+                &model,
+                json!({
                 "points": rows.len(),
                 "distinct_points": distinct,
                 "period": found,
                 "first_points": first,
                 "out": path,
                 "elapsed_s": elapsed,
-            }));
+            }),
+                contact.as_ref(),
+            );
         } else {
             let verdict = match found {
                 Some(k) => format!("period {k}"),
@@ -240,6 +252,7 @@ impl Analysis for Poincare<'_> {
                 distinct.map_or("?".into(), |d| d.to_string()),
                 path.display()
             );
+            super::print_contact(contact.as_ref());
         }
         Ok(())
     }

@@ -6,9 +6,9 @@ use clap::Args;
 use ridechaos_core::analysis::comfort::{running_rms, COMFORT_BANDS};
 use ridechaos_core::analysis::spectrum::{welch, WelchParams};
 use ridechaos_core::simulation::simulate;
-use ridechaos_models::vehicle::{FullVehicle, RideReport, Road, VehicleState, CORNER_NAMES};
+use ridechaos_models::vehicle::{contact_lines, ContactStats, RideReport};
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
-use serde_json::{json, Value};
+use serde_json::json;
 
 use super::print_json;
 use crate::args::{FigureArgs, SimArgs};
@@ -25,63 +25,10 @@ pub struct RideArgs {
     pub figure: FigureArgs,
 }
 
-/// Contact loss per wheel (fraction of samples airborne, longest flight, number of
-/// flights), accumulated one sample at a time so that a streamed series needs no storing.
-#[derive(Debug, Clone, Default)]
-pub struct ContactTally {
-    samples: usize,
-    airborne: [usize; 4],
-    run: [usize; 4],
-    longest: [usize; 4],
-    flights: [usize; 4],
-}
-
-impl ContactTally {
-    /// Counts the sample `y` at time `t` (s).
-    pub fn push<R: Road>(&mut self, vehicle: &FullVehicle<R>, t: f64, y: &VehicleState) {
-        self.samples += 1;
-        for (j, r) in vehicle.corner_readings(t, y).iter().enumerate() {
-            if r.airborne {
-                self.airborne[j] += 1;
-                self.flights[j] += usize::from(self.run[j] == 0);
-                self.run[j] += 1;
-                self.longest[j] = self.longest[j].max(self.run[j]);
-            } else {
-                self.run[j] = 0;
-            }
-        }
-    }
-
-    /// Per wheel: airborne fraction, longest flight (s, samples `dt` s apart), flights.
-    pub fn summary(&self, dt: f64) -> Value {
-        let n = self.samples.max(1) as f64;
-        Value::Array(
-            (0..4)
-                .map(|j| {
-                    json!({
-                        "corner": CORNER_NAMES[j],
-                        "airborne_fraction": self.airborne[j] as f64 / n,
-                        "longest_flight_s": self.longest[j] as f64 * dt,
-                        "flights": self.flights[j],
-                    })
-                })
-                .collect(),
-        )
-    }
-}
-
-/// One line per wheel that left the road.
-pub fn print_contact(contact: &Value) {
-    for c in contact.as_array().into_iter().flatten() {
-        if c["flights"].as_u64().unwrap_or(0) > 0 {
-            eprintln!(
-                "wheel {}: airborne {:.2} % of the time, {} flight(s), longest {:.3} s",
-                c["corner"].as_str().unwrap_or("?"),
-                100.0 * c["airborne_fraction"].as_f64().unwrap_or(0.0),
-                c["flights"],
-                c["longest_flight_s"].as_f64().unwrap_or(0.0)
-            );
-        }
+/// One line per wheel that flew or was held down by the road, on standard error.
+pub fn print_contact(stats: &ContactStats) {
+    for line in contact_lines(stats) {
+        eprintln!("{line}");
     }
 }
 

@@ -4,6 +4,7 @@ use anyhow::Result;
 use ridechaos_core::observe::Control;
 use ridechaos_core::simulation::simulate_streaming;
 use ridechaos_core::System;
+use ridechaos_models::vehicle::ContactTally;
 use ridechaos_io::{CsvWriter, IoError, NpyWriter};
 use serde_json::{json, Map, Value};
 
@@ -17,8 +18,12 @@ use ridechaos::limits::check_samples_per_period;
 use ridechaos::output::Output;
 use ridechaos_plot::{multi_panel, Axes, Curve, FigureSpec, Panel};
 
-/// Options of `simulate`. The summary reports, per wheel, the fraction of the kept samples
-/// with the tyre off the road and the longest flight (under `--tyre-contact unilateral`).
+/// Options of `simulate`. The summary reports, per wheel, the share of the kept window with
+/// the tyre off the road (`airborne_fraction`, under `--tyre-contact unilateral`), the
+/// number of flights and the longest (s), and the share with the tyre law pulling the wheel
+/// down (`tension_fraction`: the airborne time under the unilateral law, the time with a
+/// negative tyre load under the bilateral one); every integration step counts with its
+/// duration.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
@@ -95,7 +100,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut figure = Thinned::new(rows, FIGURE_SAMPLES);
     let mut row: Vec<f64> = Vec::with_capacity(header.len());
     let mut failure: Option<IoError> = None;
-    let mut contact = super::ride::ContactTally::default();
+    let mut contact = ContactTally::new(&vehicle);
     let total_periods = setup.transient + setup.periods;
     let progress = Progress::bar(total_periods, 0, "periods", setup.json);
     let mut steps = 0u64;
@@ -113,7 +118,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 row.extend(vehicle.accelerations(t, y));
             }
             figure.push(t, y[coord], y[coord + dim / 2]);
-            contact.push(&vehicle, t, y);
             match csv.write_numbers(&row).and_then(|()| npy.write_row(&row)) {
                 Ok(()) => Control::Continue,
                 Err(e) => {
@@ -128,6 +132,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 progress.set((t / period) as u64);
             }
         },
+        &mut contact,
     );
     progress.finish();
     figure.finish();
@@ -166,7 +171,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ];
         multi_panel(&spec, 2, &panels)?;
     }
-    let contact = contact.summary(trajectory.period / samples as f64);
+    let contact = contact.stats();
     let final_state: Map<String, Value> = names
         .iter()
         .zip(&trajectory.final_state[..dim])

@@ -5,12 +5,10 @@ use clap::{Args, ValueEnum};
 use ridechaos_core::analysis::classify::SIGNIFICANT_LINE_POWER;
 use ridechaos_core::analysis::lines::{find_lines, LineParams};
 use ridechaos_core::analysis::spectrum::{periodogram, welch, PeriodogramParams, WelchParams};
-use ridechaos_core::simulation::simulate;
 use ridechaos_core::Linearized;
 use ridechaos_plot::{power_spectrum, Curve, FigureSpec, VLine};
 use serde_json::json;
 
-use super::print_json;
 use crate::args::SimArgs;
 use crate::args::{FigureArgs, SystemArgs};
 use crate::bad_input;
@@ -105,12 +103,8 @@ impl Analysis for Spectrum<'_> {
             )));
         }
         let output = Output::begin_for(&args.sim.options(), "spectrum")?;
-        let trajectory = simulate(
-            &model.system,
-            &model.setup.integrator,
-            model.y0,
-            &model.window(spp),
-        )?;
+        let (trajectory, contact) = model.simulate_with_contact(&model.window(spp));
+        let trajectory = trajectory?;
         // The last sample repeats the phase of the first: a whole number of periods.
         let series: Vec<f64> = trajectory.states[..samples]
             .iter()
@@ -205,7 +199,9 @@ impl Analysis for Spectrum<'_> {
             }),
         )?;
         if model.setup.json {
-            print_json(&json!({
+            super::print_json_with_contact(
+                &model,
+                json!({
                 "peak_hz": peak.map(|p| p.freq_hz),
                 "peak_power_db": peak.map(|p| 10.0 * p.psd.log10()),
                 "significant_lines": lines,
@@ -215,7 +211,9 @@ impl Analysis for Spectrum<'_> {
                 "resolution_hz": spectrum.resolution_hz,
                 "out": path,
                 "elapsed_s": elapsed,
-            }));
+            }),
+                contact.as_ref(),
+            );
         } else {
             eprintln!(
                 "peak at {} Hz, {} significant lines, broadband fraction {}; wrote {}",
@@ -224,6 +222,7 @@ impl Analysis for Spectrum<'_> {
                 broadband.map_or("?".into(), |b| format!("{b:.3}")),
                 path.display()
             );
+            super::print_contact(contact.as_ref());
         }
         Ok(())
     }

@@ -72,6 +72,10 @@ pub struct PointOutcome {
     pub section: Vec<Vec<f64>>,
     /// Per coordinate: max |x| over the kept window (NaN when diverged).
     pub amplitude: Vec<f64>,
+    /// The task's extra per-point values, in the order of the task's column names (e.g. the
+    /// vehicle's contact statistics under the unilateral tyre law); empty when the task has
+    /// none or the point diverged.
+    pub extra: Vec<f64>,
 }
 
 impl PointOutcome {
@@ -97,6 +101,7 @@ impl PointOutcome {
             distinct_points: None,
             section: vec![Vec::new(); coords],
             amplitude: vec![f64::NAN; coords],
+            extra: Vec::new(),
         }
     }
 }

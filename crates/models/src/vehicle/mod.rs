@@ -3,6 +3,7 @@
 //! sign conventions and parameter table are stated in the repository's `docs/model.md`.
 
 mod contact;
+mod contact_stats;
 mod coords;
 mod ensemble;
 mod equations;
@@ -17,6 +18,9 @@ mod sweep;
 mod trig;
 
 pub use contact::TyreContact;
+pub use contact_stats::{
+    contact_column_names, contact_columns, contact_lines, ContactStats, ContactTally, WheelContact,
+};
 pub use coords::Coord;
 pub use ensemble::{simulate_vehicles, LaneWidth, VehicleEnsemble};
 pub use model::{

@@ -5,10 +5,11 @@
 use ridechaos_core::analysis::classify::{
     classify_trajectory, Classification, ClassifySettings, Indicators, Verdict,
 };
-use ridechaos_core::simulation::{simulate_from, Trajectory, Window};
+use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Trajectory, Window};
 use ridechaos_core::sweep::{Cell as MapCell, Point, PointOutcome, PointSettings, PointTask};
 use ridechaos_core::IntegrationError;
 
+use super::contact_stats::{contact_column_names, contact_columns, ContactTally};
 use super::coords::Coord;
 use super::ensemble::{simulate_vehicles, LaneWidth};
 use super::{ParamError, Params, Seats, TyreContact, Vehicle, VehicleState, STATE_LEN};
@@ -80,6 +81,22 @@ impl VehicleTask {
         self
     }
 
+    /// Whether each point also reports its contact statistics: under the unilateral law.
+    fn tallies_contact(&self) -> bool {
+        self.tyre_contact == TyreContact::Unilateral
+    }
+
+    /// Names of the extra values of each point ([`PointOutcome::extra`]): under the
+    /// unilateral law `airborne_fraction_fl..rr` and `longest_flight_s_fl..rr` (s) over the
+    /// kept window; none under the bilateral law.
+    pub fn extra_columns(&self) -> Vec<String> {
+        if self.tallies_contact() {
+            contact_column_names()
+        } else {
+            Vec::new()
+        }
+    }
+
     /// The vehicle at `values` (one per swept name), its road tabulated for the integrator.
     fn vehicle(&self, values: &[f64]) -> Result<Vehicle, ParamError> {
         let mut params = self.base;
@@ -103,17 +120,32 @@ impl VehicleTask {
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
         let vehicle = self.vehicle(values)?;
         let window = self.window(&vehicle);
-        let trajectory = simulate_from(&vehicle, &self.settings.integrator, 0.0, *start, &window);
-        Ok(self.outcome(&vehicle, &window, trajectory))
+        let integrator = &self.settings.integrator;
+        if !self.tallies_contact() {
+            let trajectory = simulate_from(&vehicle, integrator, 0.0, *start, &window);
+            return Ok(self.outcome(&vehicle, &window, trajectory));
+        }
+        let mut tally = ContactTally::new(&vehicle);
+        let trajectory =
+            simulate_from_observed(&vehicle, integrator, 0.0, *start, &window, &mut tally);
+        let (mut outcome, end) = self.outcome(&vehicle, &window, trajectory);
+        if outcome.verdict != Verdict::Diverged {
+            outcome.extra = contact_columns(&tally.stats());
+        }
+        Ok((outcome, end))
     }
 
     /// As [`VehicleTask::compute`] at every point of `values`, each from `start`: the
-    /// simulations run side by side in SIMD lanes, with the same results.
+    /// simulations run side by side in SIMD lanes, with the same results. Points that tally
+    /// their contact run one at a time.
     pub fn compute_batch(
         &self,
         values: &[Vec<f64>],
         start: &VehicleState,
     ) -> Vec<Result<(PointOutcome, VehicleState), ParamError>> {
+        if self.tallies_contact() {
+            return values.iter().map(|v| self.compute(v, start)).collect();
+        }
         let vehicles: Vec<Result<Vehicle, ParamError>> =
             values.iter().map(|v| self.vehicle(v)).collect();
         let mut results = Vec::with_capacity(values.len());
@@ -154,6 +186,15 @@ impl VehicleTask {
             next = end;
         }
         results
+    }
+
+    /// Points per batch: the SIMD lanes, or one when each point tallies its contact.
+    fn lanes(&self) -> usize {
+        if self.tallies_contact() {
+            1
+        } else {
+            LaneWidth::native().lanes()
+        }
     }
 
     /// Classify a simulated point.
@@ -214,6 +255,7 @@ impl VehicleTask {
             distinct_points: c.evidence.distinct_section_points,
             section,
             amplitude,
+            extra: Vec::new(),
         };
         (outcome, trajectory.final_state)
     }
@@ -233,7 +275,7 @@ impl PointTask<Point> for VehicleTask {
     }
 
     fn batch_size(&self) -> usize {
-        LaneWidth::native().lanes()
+        self.lanes()
     }
 
     fn run_batch(
@@ -260,7 +302,7 @@ impl PointTask<MapCell> for VehicleTask {
     }
 
     fn batch_size(&self) -> usize {
-        LaneWidth::native().lanes()
+        self.lanes()
     }
 
     fn run_batch(

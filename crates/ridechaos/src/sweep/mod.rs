@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::Result;
 use ridechaos_core::sweep::{Grid, GridOptions, PointOutcome};
 use ridechaos_io::{format_f64, read_csv, CsvTable, Val};
-use ridechaos_models::vehicle::{Coord, Params, Vehicle};
+use ridechaos_models::vehicle::{Coord, Params, Vehicle, VehicleTask};
 use serde_json::Value;
 
 use crate::bad_input;
@@ -132,6 +132,35 @@ pub fn check_points<'a>(
         }
     }
     Ok(())
+}
+
+/// The columns a verdict sweep's task adds to its per-point table (`points.csv`,
+/// `map.csv`) after the standard ones: [`VehicleTask::extra_columns`], e.g. the contact
+/// statistics under the unilateral tyre law; none under the bilateral law, whose tables keep
+/// their bytes. Every writer assembles its header and cells here.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExtraColumns(Vec<String>);
+
+impl ExtraColumns {
+    /// The extra columns of `task`.
+    pub fn of(task: &VehicleTask) -> ExtraColumns {
+        ExtraColumns(task.extra_columns())
+    }
+
+    /// The header `leading`, then the extra columns.
+    pub fn header(&self, leading: &[&str]) -> Vec<String> {
+        leading
+            .iter()
+            .map(|s| s.to_string())
+            .chain(self.0.iter().cloned())
+            .collect()
+    }
+
+    /// Appends the outcome's extra values to `row`, empty cells where it has none (a
+    /// diverged point) or a value is not finite.
+    pub fn push_cells(&self, row: &mut Vec<Val>, outcome: &PointOutcome) {
+        row.extend((0..self.0.len()).map(|k| Val::finite(outcome.extra.get(k).map_or(f64::NAN, |v| *v))));
+    }
 }
 
 /// The period column of a verdict: the period, empty when not periodic.
