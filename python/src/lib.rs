@@ -372,7 +372,7 @@ impl Analysis for ClassifyTask {
             spectrum: true,
         };
         let window = model.window(ANALYSIS_SAMPLES_PER_PERIOD);
-        let trajectory = simulate_system(&model.system, &model.setup.integrator, model.y0, &window);
+        let (trajectory, contact) = model.simulate_with_contact(&window);
         let classification = match &trajectory {
             Ok(tr) => classify_trajectory(
                 &model.system,
@@ -384,12 +384,16 @@ impl Analysis for ClassifyTask {
             ),
             Err(e) => Classification::diverged(e),
         };
-        Ok(serde_json::to_value(&classification)?)
+        let mut summary = serde_json::to_value(&classification)?;
+        model.note_contact(&mut summary, contact.as_ref());
+        Ok(summary)
     }
 }
 
 /// The verdict on the motion with its evidence: a dict with the fields of
-/// `ridechaos classify --json` (`verdict`, `period`, `mle_per_s`, `evidence`).
+/// `ridechaos classify --json` (`verdict`, `period`, `mle_per_s`, `evidence`; for the
+/// vehicle also `tyre_contact` and `contact`, per wheel fl, fr, rl, rr: `airborne_fraction`,
+/// `tension_fraction`, `flights`, `longest_flight_s` over the kept window).
 #[pyfunction]
 #[pyo3(signature = (*, system="vehicle", coord=None, lyapunov=true, seats=None,
     transient=None, periods=None, integrator=None, steps_per_period=None, rtol=None,

@@ -103,11 +103,18 @@ def test_classify_equals_the_command_line_json():
     cli = cli_json("classify", "--periods", "300", "--transient", "100", "--set", "phase_fr=66")
     cli.pop("elapsed_s")
     assert rc.classify(periods=300, transient=100, phase_fr=66) == cli
+    # The vehicle's contact statistics per wheel; the paper's bilateral tyres never leave the
+    # road but are in tension (pulled down by the road) part of the time.
+    assert cli["tyre_contact"] == "bilateral"
+    assert [c["corner"] for c in cli["contact"]] == ["fl", "fr", "rl", "rr"]
+    assert all(c["flights"] == 0 and c["airborne_fraction"] == 0 for c in cli["contact"])
+    assert all(0 < c["tension_fraction"] < 1 for c in cli["contact"])
 
 
 def test_classify_validation_systems_give_their_known_verdicts():
     assert rc.classify(system="forced-linear")["verdict"] == "periodic"
     assert rc.classify(system="forced-linear")["period"] == 1
+    assert "contact" not in rc.classify(system="forced-linear")
     # A linear oscillator forced at two incommensurate frequencies: its motion fills a torus,
     # but its exponent in the state space is -zeta*omega_n (the second forcing phase is not a
     # state) and no periodic orbit exists, so the grounded classifier will not guess.

@@ -9,8 +9,9 @@ use ridechaos_core::integrate::{integrate, Rk4};
 use ridechaos_core::observe::Recorder;
 use ridechaos_core::{Linearized, System};
 use ridechaos_models::vehicle::{
-    AnyRoad, Event, EventShape, FullVehicle, Params, Profile, RandomProfile, RandomProfileSpec,
-    Road, Seats, SineRoad, TrackRoad, Tracks, TyreContact, WheelInputs, STATE_LEN,
+    AnyRoad, ContactTally, Event, EventShape, FullVehicle, Params, Profile, RandomProfile,
+    RandomProfileSpec, Road, Seats, SineRoad, TrackRoad, Tracks, TyreContact, WheelInputs,
+    STATE_LEN,
 };
 
 const WHEELBASE: f64 = 3.1;
@@ -202,6 +203,70 @@ fn a_large_bump_lifts_a_wheel_off_under_the_unilateral_law_only() {
         fine < coarse / 3.0 && fine < 0.01,
         "touchdown load {coarse} -> {fine} of static"
     );
+}
+
+#[test]
+fn the_contact_tally_equals_a_recount_from_the_recorded_tyre_loads() {
+    // 8 cm bump at 10 m/s, RK4 steps of 0.5 ms over 3 s: every step counts with its duration
+    // and the tyre load at its end. Airborne: load exactly zero; tension: the law would pull
+    // (a negative load under the bilateral law; the airborne time under the unilateral law,
+    // which then transmits nothing).
+    let params = Params::default();
+    for law in [TyreContact::Unilateral, TyreContact::Bilateral] {
+        let v = vehicle(&params, bump_road(0.08, 10.0), law);
+        let mut rk4 = Rk4::new(0.0, [0.0; STATE_LEN], 5e-4);
+        let mut observers = (Recorder::new(), ContactTally::new(&v));
+        integrate(&v, &mut rk4, 3.0, &mut observers).unwrap();
+        let (recorded, tally) = observers;
+        let stats = tally.stats();
+        let mut total = 0.0;
+        let mut airborne = [0.0; 4];
+        let mut tension = [0.0; 4];
+        let mut flights = [0u64; 4];
+        let mut run = [0.0; 4];
+        let mut longest: [f64; 4] = [0.0; 4];
+        for i in 1..recorded.times.len() {
+            let h = recorded.times[i] - recorded.times[i - 1];
+            total += h;
+            let readings = v.corner_readings(recorded.times[i], &recorded.states[i]);
+            for (j, r) in readings.iter().enumerate() {
+                let off = r.tyre_load == 0.0;
+                let pulled = match law {
+                    TyreContact::Unilateral => off,
+                    TyreContact::Bilateral => r.tyre_load < 0.0,
+                };
+                if pulled {
+                    tension[j] += h;
+                }
+                if off {
+                    if run[j] == 0.0 {
+                        flights[j] += 1;
+                    }
+                    airborne[j] += h;
+                    run[j] += h;
+                    longest[j] = longest[j].max(run[j]);
+                } else {
+                    run[j] = 0.0;
+                }
+            }
+        }
+        for (j, w) in stats.iter().enumerate() {
+            assert_eq!(w.airborne_fraction, airborne[j] / total, "{law:?} {j}");
+            assert_eq!(w.tension_fraction, tension[j] / total, "{law:?} {j}");
+            assert_eq!(w.flights, flights[j], "{law:?} {j}");
+            assert_eq!(w.longest_flight_s, longest[j], "{law:?} {j}");
+            match law {
+                TyreContact::Unilateral => {
+                    assert!(w.flights >= 1, "wheel {j} flies over the bump");
+                    assert_eq!(w.tension_fraction, w.airborne_fraction);
+                }
+                TyreContact::Bilateral => {
+                    assert_eq!(w.flights, 0);
+                    assert!(w.tension_fraction > 0.0, "the road holds wheel {j} down");
+                }
+            }
+        }
+    }
 }
 
 #[test]
