@@ -50,7 +50,11 @@ pub struct RoadOptions {
     #[cfg_attr(feature = "clap", arg(long, value_name = "S"))]
     pub duration: Option<u64>,
     /// Tyre contact law: `bilateral` (the paper's: the tyre can pull) or `unilateral` (lift-off:
-    /// no force in tension) [default: bilateral].
+    /// no force in tension) [default: bilateral]. The vehicle's analyses report it in `--json`
+    /// as `tyre_contact`, with `contact`: per wheel fl, fr, rl, rr over the kept window,
+    /// `airborne_fraction`, `flights`, `longest_flight_s` (s) and `tension_fraction` (share
+    /// of the time the law pulls the wheel down). Under `unilateral` the verdict sweeps'
+    /// `points.csv` and `map.csv` add `airborne_fraction_fl..rr` and `longest_flight_s_fl..rr`.
     #[cfg_attr(feature = "clap", arg(long, value_name = "LAW"))]
     pub tyre_contact: Option<String>,
 }

@@ -27,7 +27,9 @@ use ridechaos::system::{with_system, Analysis, Model, Rate};
 /// --coord. Without --out nothing is written; with --out the folder holds
 /// `classification.json` and a four-panel figure of --coord (time series, phase portrait,
 /// spectrum, Poincare map); its time-series and phase-portrait panels show the last 20
-/// periods.
+/// periods. For the vehicle the summary adds the tyre law (`tyre_contact`) and the contact
+/// statistics per wheel over the kept window (`contact`: `airborne_fraction`, `flights`,
+/// `longest_flight_s`, `tension_fraction`), as every analysis of the vehicle does.
 #[derive(Debug, Args)]
 pub struct ClassifyArgs {
     #[command(flatten)]
