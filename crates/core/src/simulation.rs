@@ -144,10 +144,7 @@ pub fn simulate_streaming<S: System, O: Observer<S::State>>(
         return Ok(Trajectory::at_rest(period, t0, y0));
     }
     let series = GridStream::new(plan.dt, plan.first_sample, plan.samples, on_sample);
-    let mut observed = (
-        (series, StepTimes(on_step)),
-        plan.kept_steps(period, kept),
-    );
+    let mut observed = ((series, StepTimes(on_step)), plan.kept_steps(period, kept));
     run(system, integrator, t0, y0, window, &plan, &mut observed)
 }
 

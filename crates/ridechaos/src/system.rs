@@ -11,8 +11,8 @@ use ridechaos_core::integrate::Integrator;
 use ridechaos_core::problems::{Duffing, ForcedLinearOscillator, Lorenz, Rossler, Torus};
 use ridechaos_core::simulation::{simulate_from_observed, time_scale, Trajectory, Window};
 use ridechaos_core::{IntegrationError, Linearized};
-use ridechaos_models::vehicle::{ContactStats, ContactTally};
 use ridechaos_io::format_f64;
+use ridechaos_models::vehicle::{ContactStats, ContactTally};
 use serde_json::{json, Map, Value};
 
 use crate::bad_input;

@@ -131,14 +131,14 @@ impl Analysis for Autocorr<'_> {
             super::print_json_with_contact(
                 &model,
                 json!({
-                "decorrelation_time_s": decorrelation,
-                "decorrelation_threshold": args.threshold,
-                "first_zero_crossing_s": zero,
-                "max_lag_s": acf.lag_s.last(),
-                "variance": acf.variance,
-                "out": path,
-                "elapsed_s": elapsed,
-            }),
+                    "decorrelation_time_s": decorrelation,
+                    "decorrelation_threshold": args.threshold,
+                    "first_zero_crossing_s": zero,
+                    "max_lag_s": acf.lag_s.last(),
+                    "variance": acf.variance,
+                    "out": path,
+                    "elapsed_s": elapsed,
+                }),
                 contact.as_ref(),
             );
         } else {

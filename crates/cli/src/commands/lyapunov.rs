@@ -208,15 +208,15 @@ impl Analysis for Lyapunov<'_> {
             super::print_json_with_contact(
                 &model,
                 json!({
-                "mle_per_s": result.maximal(),
-                "exponents_per_s": result.exponents,
-                "converged": c.converged,
-                "block_mean_per_s": finite(c.block_mean),
-                "standard_error_per_s": finite(c.standard_error),
-                "mle_two_trajectory_per_s": two,
-                "out": path,
-                "elapsed_s": elapsed,
-            }),
+                    "mle_per_s": result.maximal(),
+                    "exponents_per_s": result.exponents,
+                    "converged": c.converged,
+                    "block_mean_per_s": finite(c.block_mean),
+                    "standard_error_per_s": finite(c.standard_error),
+                    "mle_two_trajectory_per_s": two,
+                    "out": path,
+                    "elapsed_s": elapsed,
+                }),
                 contact.as_ref(),
             );
         } else {

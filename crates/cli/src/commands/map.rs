@@ -19,8 +19,7 @@ use crate::commands::bifurcation::forcing_periods;
 use crate::progress::{report_stopped, Bar};
 use ridechaos::limits::check_sweep_work;
 use ridechaos::sweep::{
-    build_grid, check_param, check_points, parse_coords, period_val, ExtraColumns,
-    MAX_SWEEP_POINTS,
+    build_grid, check_param, check_points, parse_coords, period_val, ExtraColumns, MAX_SWEEP_POINTS,
 };
 use ridechaos_core::sweep::PointOutcome;
 use ridechaos_io::{FileSpec, PartSink, Rows, Val};

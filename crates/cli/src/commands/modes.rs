@@ -135,12 +135,12 @@ impl Analysis for Modes<'_> {
             super::print_json_with_contact(
                 &model,
                 json!({
-                "samples": rows.len(),
-                "rms_about_mean": Value::Object(rms),
-                "peak_to_peak": Value::Object(range),
-                "out": path,
-                "elapsed_s": elapsed,
-            }),
+                    "samples": rows.len(),
+                    "rms_about_mean": Value::Object(rms),
+                    "peak_to_peak": Value::Object(range),
+                    "out": path,
+                    "elapsed_s": elapsed,
+                }),
                 contact.as_ref(),
             );
         } else {

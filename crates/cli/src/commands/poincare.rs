@@ -232,13 +232,13 @@ impl Analysis for Poincare<'_> {
             super::print_json_with_contact(
                 &model,
                 json!({
-                "points": rows.len(),
-                "distinct_points": distinct,
-                "period": found,
-                "first_points": first,
-                "out": path,
-                "elapsed_s": elapsed,
-            }),
+                    "points": rows.len(),
+                    "distinct_points": distinct,
+                    "period": found,
+                    "first_points": first,
+                    "out": path,
+                    "elapsed_s": elapsed,
+                }),
                 contact.as_ref(),
             );
         } else {

@@ -4,8 +4,8 @@ use anyhow::Result;
 use ridechaos_core::observe::Control;
 use ridechaos_core::simulation::simulate_streaming;
 use ridechaos_core::System;
-use ridechaos_models::vehicle::ContactTally;
 use ridechaos_io::{CsvWriter, IoError, NpyWriter};
+use ridechaos_models::vehicle::ContactTally;
 use serde_json::{json, Map, Value};
 
 use super::print_json;

@@ -202,16 +202,16 @@ impl Analysis for Spectrum<'_> {
             super::print_json_with_contact(
                 &model,
                 json!({
-                "peak_hz": peak.map(|p| p.freq_hz),
-                "peak_power_db": peak.map(|p| 10.0 * p.psd.log10()),
-                "significant_lines": lines,
-                "line_frequencies_hz": line_freqs,
-                "broadband_fraction": broadband,
-                "forcing_hz": forcing,
-                "resolution_hz": spectrum.resolution_hz,
-                "out": path,
-                "elapsed_s": elapsed,
-            }),
+                    "peak_hz": peak.map(|p| p.freq_hz),
+                    "peak_power_db": peak.map(|p| 10.0 * p.psd.log10()),
+                    "significant_lines": lines,
+                    "line_frequencies_hz": line_freqs,
+                    "broadband_fraction": broadband,
+                    "forcing_hz": forcing,
+                    "resolution_hz": spectrum.resolution_hz,
+                    "out": path,
+                    "elapsed_s": elapsed,
+                }),
                 contact.as_ref(),
             );
         } else {

@@ -159,7 +159,9 @@ impl ExtraColumns {
     /// Appends the outcome's extra values to `row`, empty cells where it has none (a
     /// diverged point) or a value is not finite.
     pub fn push_cells(&self, row: &mut Vec<Val>, outcome: &PointOutcome) {
-        row.extend((0..self.0.len()).map(|k| Val::finite(outcome.extra.get(k).map_or(f64::NAN, |v| *v))));
+        row.extend(
+            (0..self.0.len()).map(|k| Val::finite(outcome.extra.get(k).map_or(f64::NAN, |v| *v))),
+        );
     }
 }
 
