@@ -695,9 +695,9 @@ fn simulate_from_observed_hands_over_exactly_the_kept_steps_and_changes_nothing(
         assert_eq!(observed.times, plain.times);
         assert_eq!(observed.states, plain.states);
         assert_eq!(observed.section, plain.section);
-        assert_eq!(observed.final_state, plain.final_state);
-        assert_eq!(observed.min_state, plain.min_state);
-        assert_eq!(observed.max_state, plain.max_state);
-        assert_eq!(observed.t_end, plain.t_end);
+        assert!(identical(&observed.final_state, &plain.final_state));
+        assert!(identical(&observed.min_state, &plain.min_state));
+        assert!(identical(&observed.max_state, &plain.max_state));
+        assert_eq!(observed.t_end.to_bits(), plain.t_end.to_bits());
     }
 }

@@ -251,14 +251,26 @@ fn the_contact_tally_equals_a_recount_from_the_recorded_tyre_loads() {
             }
         }
         for (j, w) in stats.iter().enumerate() {
-            assert_eq!(w.airborne_fraction, airborne[j] / total, "{law:?} {j}");
-            assert_eq!(w.tension_fraction, tension[j] / total, "{law:?} {j}");
+            assert_eq!(
+                w.airborne_fraction.to_bits(),
+                (airborne[j] / total).to_bits(),
+                "{law:?} {j}"
+            );
+            assert_eq!(
+                w.tension_fraction.to_bits(),
+                (tension[j] / total).to_bits(),
+                "{law:?} {j}"
+            );
             assert_eq!(w.flights, flights[j], "{law:?} {j}");
-            assert_eq!(w.longest_flight_s, longest[j], "{law:?} {j}");
+            assert_eq!(
+                w.longest_flight_s.to_bits(),
+                longest[j].to_bits(),
+                "{law:?} {j}"
+            );
             match law {
                 TyreContact::Unilateral => {
                     assert!(w.flights >= 1, "wheel {j} flies over the bump");
-                    assert_eq!(w.tension_fraction, w.airborne_fraction);
+                    assert_eq!(w.tension_fraction.to_bits(), w.airborne_fraction.to_bits());
                 }
                 TyreContact::Bilateral => {
                     assert_eq!(w.flights, 0);
