@@ -88,8 +88,9 @@ pub fn simulate_from_observed<S: System, O: Observer<S::State>>(
     window: &Window,
     kept: &mut O,
 ) -> Result<Trajectory<S::State>, IntegrationError> {
-    let plan = Plan::new(time_scale(system), t0, window);
-    let mut kept = plan.kept_steps(time_scale(system), kept);
+    let period = time_scale(system);
+    let plan = Plan::new(period, t0, window);
+    let mut kept = plan.kept_steps(period, kept);
     simulate_observed(system, integrator, t0, y0, window, &mut kept)
 }
 
@@ -187,10 +188,9 @@ impl Plan {
             empty: window.kept_periods == 0 && window.transient_periods == 0,
         }
     }
-}
 
-impl Plan {
-    /// `observer` seeing only the steps of the kept window.
+    /// `observer` seeing only the steps of the kept window: those that start at or after
+    /// its first period (s).
     fn kept_steps<O>(&self, period: f64, observer: O) -> SkipTransient<O> {
         SkipTransient {
             t_start: self.first as f64 * period,

@@ -681,14 +681,19 @@ fn simulate_from_observed_hands_over_exactly_the_kept_steps_and_changes_nothing(
         let mut all = Spans::default();
         let mut stepper = integrator.stepper(0.0, [0.0, 0.0], period, f64::INFINITY);
         integrate(&system, &mut stepper, 7.0 * period, &mut all).unwrap();
+        // Kept: the steps that start at or after the end of the transient, 3 T (within a
+        // billionth of the step, for rounding).
         let first_kept = all
             .0
             .iter()
-            .position(|&(t_prev, _)| (t_prev - 3.0 * period).abs() < 1e-9 * period)
-            .expect("a step starts at the end of the transient");
+            .position(|&(t_prev, t)| t_prev + 1e-9 * (t - t_prev) >= 3.0 * period)
+            .unwrap();
+        assert!(first_kept > 0);
         assert_eq!(kept.0, all.0[first_kept..], "{integrator:?}");
         if let Integrator::Rk4 { .. } = integrator {
+            // RK4 lands on the end of the transient: the kept steps tile the kept window.
             assert_eq!(kept.0.len(), 4 * 50);
+            assert!((kept.0[0].0 - 3.0 * period).abs() < 1e-9 * period);
         }
         assert!((kept.0.last().unwrap().1 - 7.0 * period).abs() < 1e-9 * period);
         let plain = simulate_from(&system, &integrator, 0.0, [0.0, 0.0], &window).unwrap();
