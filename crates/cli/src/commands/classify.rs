@@ -8,7 +8,6 @@ use ridechaos_core::analysis::classify::{
     classify_trajectory, Classification, ClassifySettings, Indicators,
 };
 use ridechaos_core::analysis::spectrum::{periodogram, PeriodogramParams};
-use ridechaos_core::simulation::simulate;
 use ridechaos_core::Linearized;
 use ridechaos_plot::{four_panel, FigureSpec, FourPanel, VLine};
 use serde_json::{json, Value};
@@ -28,7 +27,9 @@ use ridechaos::system::{with_system, Analysis, Model, Rate};
 /// --coord. Without --out nothing is written; with --out the folder holds
 /// `classification.json` and a four-panel figure of --coord (time series, phase portrait,
 /// spectrum, Poincare map); its time-series and phase-portrait panels show the last 20
-/// periods.
+/// periods. For the vehicle the summary adds the tyre law (`tyre_contact`) and the contact
+/// statistics per wheel over the kept window (`contact`: `airborne_fraction`, `flights`,
+/// `longest_flight_s`, `tension_fraction`), as every analysis of the vehicle does.
 #[derive(Debug, Args)]
 pub struct ClassifyArgs {
     #[command(flatten)]
@@ -129,7 +130,7 @@ impl Analysis for Classify<'_> {
             ),
             model.setup.json,
         );
-        let trajectory = simulate(&model.system, &model.setup.integrator, model.y0, &window);
+        let (trajectory, contact) = model.simulate_with_contact(&window);
         let classification = match &trajectory {
             Ok(tr) => classify_trajectory(
                 &model.system,
@@ -143,6 +144,7 @@ impl Analysis for Classify<'_> {
         };
         progress.finish();
         let mut summary = serde_json::to_value(&classification)?;
+        model.note_contact(&mut summary, contact.as_ref());
 
         let mut path = None;
         if let Some(output) = output {
@@ -223,6 +225,7 @@ impl Analysis for Classify<'_> {
         } else {
             println!("{}", model.context());
             print_summary(&model.names[coord], &classification);
+            super::print_contact(contact.as_ref());
             if let Some(p) = &path {
                 eprintln!("wrote {}", p.display());
             }

@@ -8,7 +8,8 @@
 //! files. The files: `frequency_response.csv` (`freq_hz, direction, coord, amplitude`: the
 //! up sweep first, each in visiting order, a point's coordinates in `--coord` order; the
 //! amplitude is empty at a diverged point), `points.csv` (`index, freq_hz, direction,
-//! verdict, period, mle_per_s, section_period`), `jumps.csv`, `features.json` and
+//! verdict, period, mle_per_s, section_period`, then under the unilateral tyre law the
+//! task's contact columns), `jumps.csv`, `features.json` and
 //! `frequency_response.png`.
 //!
 //! By default no orbit is confirmed by Newton shooting (about 120 ms a point on the 11-DOF
@@ -33,7 +34,7 @@ use serde_json::{json, Value};
 
 use super::{
     build_grid, check_points, identity_coords, optional_column, parse_coords, period_val,
-    read_table,
+    read_table, ExtraColumns,
 };
 use crate::bad_input;
 use crate::limits::check_sweep_work;
@@ -216,24 +217,23 @@ impl Response {
         self.sweeps.first().map_or(0, |s| s.grid().len()) * self.sweeps.len()
     }
 
-    /// The files every sweep writes a part of.
-    pub fn files() -> [FileSpec; 2] {
-        let header = |names: &[&str]| names.iter().map(|s| s.to_string()).collect();
+    /// The files every sweep writes a part of (`points.csv` with the task's extra columns).
+    pub fn files(&self) -> [FileSpec; 2] {
         [
             FileSpec {
                 name: "frequency_response.csv",
-                header: header(&RESPONSE_HEADER),
+                header: RESPONSE_HEADER.iter().map(|s| s.to_string()).collect(),
             },
             FileSpec {
                 name: "points.csv",
-                header: header(&POINTS_HEADER),
+                header: ExtraColumns::of(&self.task).header(&POINTS_HEADER),
             },
         ]
     }
 
     /// One part of `staging` per sweep (what an earlier run left is kept, for `--resume`).
     pub fn open_parts(&self, staging: &Staging) -> Result<Vec<Part<STATE_LEN>>> {
-        let files = Self::files();
+        let files = self.files();
         Ok(self
             .sweeps
             .iter()
@@ -250,6 +250,7 @@ impl Response {
         max_points: Option<usize>,
         on_point: &(dyn Fn() + Sync),
     ) -> Result<Vec<SweepReport<VehicleState>>> {
+        let extra = ExtraColumns::of(&self.task);
         let mut budget = max_points;
         let limits: Vec<Option<usize>> = self
             .sweeps
@@ -266,8 +267,9 @@ impl Response {
         let run_one =
             |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
                 let direction = sweep.direction();
-                let coords = &self.coords;
-                let format = move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords);
+                let (coords, extra) = (&self.coords, &extra);
+                let format =
+                    move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords, extra);
                 let control = part.control(limit);
                 let mut sink = PartSink::new(part, &format);
                 sweep.run(
@@ -304,15 +306,22 @@ impl Response {
     /// the summary.
     pub fn finish(&self, staging: &Staging) -> Result<Value> {
         let names: Vec<&str> = self.sweeps.iter().map(|s| s.direction().name()).collect();
-        for file in &Self::files() {
+        for file in &self.files() {
             staging.assemble(file.name, &file.header, &names)?;
         }
         write_summary(staging.path(), &self.identity)
     }
 }
 
-/// The rows of one point: one amplitude per coordinate, then its verdict.
-fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord]) -> Vec<Rows> {
+/// The rows of one point: one amplitude per coordinate, then its verdict (with the task's
+/// extra columns).
+fn point_rows(
+    p: &Point,
+    o: &PointOutcome,
+    direction: Direction,
+    coords: &[Coord],
+    extra: &ExtraColumns,
+) -> Vec<Rows> {
     let dir = || Val::Text(direction.name().to_string());
     let amplitudes = coords
         .iter()
@@ -326,7 +335,7 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
             vec![Val::Num(p.value), dir(), Val::Text(c.name.clone()), a]
         })
         .collect();
-    let verdict = vec![vec![
+    let mut verdict = vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
         dir(),
@@ -334,8 +343,9 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
         period_val(o),
         Val::opt(o.mle_per_s),
         Val::opt(o.section_period.map(|k| k as f64)),
-    ]];
-    vec![amplitudes, verdict]
+    ];
+    extra.push_cells(&mut verdict, o);
+    vec![amplitudes, vec![verdict]]
 }
 
 /// Columns of `jumps.csv`.
