@@ -109,6 +109,21 @@ impl<const L: usize> Pack<L> {
     fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         Pack(std::array::from_fn(|k| f(self.0[k], other.0[k])))
     }
+
+    /// All ones in the lanes where `test` holds, all zeros elsewhere.
+    #[inline(always)]
+    fn mask(self, test: impl Fn(f64) -> bool) -> [u64; L] {
+        self.0.map(|x| u64::from(test(x)).wrapping_neg())
+    }
+}
+
+/// Lane by lane `a` where `mask` is all ones, else `b`: bitwise, without branches, so that
+/// the selection stays in vector registers (the selected bits are copied unchanged).
+#[inline(always)]
+fn blend<const L: usize>(mask: [u64; L], a: Pack<L>, b: Pack<L>) -> Pack<L> {
+    Pack(std::array::from_fn(|k| {
+        f64::from_bits((a.0[k].to_bits() & mask[k]) | (b.0[k].to_bits() & !mask[k]))
+    }))
 }
 
 macro_rules! lane_op {
@@ -155,33 +170,15 @@ impl<const L: usize> Lane for Pack<L> {
     }
     #[inline(always)]
     fn select_nonnegative(self, a: Self, b: Self) -> Self {
-        Pack(std::array::from_fn(|k| {
-            if self.0[k] >= 0.0 {
-                a.0[k]
-            } else {
-                b.0[k]
-            }
-        }))
+        blend(self.mask(|x| x >= 0.0), a, b)
     }
     #[inline(always)]
     fn select_negative(self, a: Self, b: Self) -> Self {
-        Pack(std::array::from_fn(|k| {
-            if self.0[k] < 0.0 {
-                a.0[k]
-            } else {
-                b.0[k]
-            }
-        }))
+        blend(self.mask(|x| x < 0.0), a, b)
     }
     #[inline(always)]
     fn zero_where_below(self, limit: f64, value: Self) -> Self {
-        Pack(std::array::from_fn(|k| {
-            if self.0[k].abs() < limit {
-                0.0
-            } else {
-                value.0[k]
-            }
-        }))
+        blend(self.mask(|x| x.abs() < limit), Pack::splat(0.0), value)
     }
     #[inline(always)]
     fn any_above(self, limit: f64) -> bool {
@@ -286,6 +283,58 @@ mod tests {
         assert_eq!(
             s.0.map(f64::to_bits),
             [1.0, 7.0, 1.0, 1.0].map(f64::to_bits)
+        );
+    }
+
+    #[test]
+    fn mask_selections_follow_the_scalar_comparisons_bit_for_bit() {
+        // Signed zeros, a subnormal, NaN and infinities: each lane must take exactly the
+        // operand the scalar `if` takes, with its bits unchanged.
+        let x = Pack([
+            -0.0,
+            0.0,
+            4.9e-324,
+            -f64::NAN,
+            f64::NEG_INFINITY,
+            -2.5,
+            3.0,
+            f64::MAX,
+        ]);
+        let a = Pack([-0.0, f64::NAN, -1.0, 2.0, 3.0, -4.0, 5.0, 6.0]);
+        let b = Pack([7.0, -8.0, 9.0, -0.0, 1e-310, f64::INFINITY, -3.0, 0.5]);
+        let bits = |p: Pack<8>| p.0.map(f64::to_bits);
+        for k in 0..8 {
+            let (xs, a_s, bs) = (x.0[k], a.0[k], b.0[k]);
+            let scalar = [
+                xs.select_nonnegative(a_s, bs),
+                xs.select_negative(a_s, bs),
+                xs.zero_where_below(f64::MIN_POSITIVE, bs),
+            ];
+            let lanes = [
+                x.select_nonnegative(a, b),
+                x.select_negative(a, b),
+                x.zero_where_below(f64::MIN_POSITIVE, b),
+            ];
+            for (s, l) in scalar.iter().zip(lanes) {
+                assert_eq!(s.to_bits(), bits(l)[k], "lane {k}");
+            }
+        }
+        assert_eq!(
+            bits(x.zero_where_below(f64::MIN_POSITIVE, b)),
+            bits(Pack([
+                0.0,
+                0.0,
+                0.0,
+                -0.0,
+                1e-310,
+                f64::INFINITY,
+                -3.0,
+                0.5
+            ]))
+        );
+        assert_eq!(
+            bits(x.select_negative(a, b)),
+            bits(Pack([7.0, -8.0, 9.0, -0.0, 3.0, -4.0, -3.0, 0.5]))
         );
     }
 
