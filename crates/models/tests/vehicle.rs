@@ -436,3 +436,74 @@ fn fast_path_gives_the_bits_of_the_scalar_reference() {
         }
     }
 }
+
+#[test]
+fn tangent_model_matches_dual_numbers_with_the_rhs_own_f() {
+    use ridechaos_models::vehicle::TyreContact;
+    let mut rng = Mix(31);
+    let general = Params {
+        n_sf: 1.37,
+        n_sr: 1.62,
+        n_usf: 1.1,
+        n_usr: 1.83,
+        ..Params::default()
+    };
+    // Unilateral corners seen off and on the road, over every case.
+    let (mut airborne, mut in_contact) = (0, 0);
+    for seats in all_seat_sets() {
+        for (params, law) in [
+            (Params::default(), TyreContact::Bilateral),
+            (Params::default(), TyreContact::Unilateral),
+            (general, TyreContact::Bilateral),
+            (general, TyreContact::Unilateral),
+        ] {
+            let vehicle = Vehicle::new(&params, seats).unwrap().with_tyre_contact(law);
+            // Small states, and large ones: angles past the series limit, tyres in tension.
+            for scale in [0.01, 0.05, 0.5, 2.0] {
+                for _ in 0..10 {
+                    let y = random_state(&vehicle, &mut rng, scale);
+                    let vs: Vec<VehicleState> = (0..3)
+                        .map(|_| random_state(&vehicle, &mut rng, 1.0))
+                        .collect();
+                    let t = rng.next();
+                    let mut jvs = vec![[0.0; STATE_LEN]; vs.len()];
+                    let f = vehicle.rhs_and_jvps(t, &y, &vs, &mut jvs);
+                    assert_eq!(
+                        f.map(f64::to_bits),
+                        vehicle.rhs(t, &y).map(f64::to_bits),
+                        "{seats}: f is the right-hand side's own"
+                    );
+                    for (v, jv) in vs.iter().zip(&jvs) {
+                        let (_, dual) = vehicle.dual_rhs(t, &y, v);
+                        let scale = dual.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                        for i in 0..STATE_LEN {
+                            assert!(
+                                (jv[i] - dual[i]).abs() <= 1e-12 * scale,
+                                "{seats}, {law:?}, component {i}: {} vs dual {}",
+                                jv[i],
+                                dual[i]
+                            );
+                        }
+                        assert_eq!(
+                            jv.map(f64::to_bits),
+                            vehicle.jvp(t, &y, v).map(f64::to_bits)
+                        );
+                    }
+                    if law == TyreContact::Unilateral {
+                        for reading in vehicle.corner_readings(t, &y) {
+                            if reading.airborne {
+                                airborne += 1;
+                            } else {
+                                in_contact += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        airborne > 100 && in_contact > 100,
+        "{airborne} airborne, {in_contact} in contact"
+    );
+}

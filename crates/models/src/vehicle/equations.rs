@@ -8,6 +8,7 @@ use ridechaos_core::lanes::Lane;
 
 use super::contact::TyreContact;
 use super::model::{Power, STATE_LEN};
+use super::tangent::Factors;
 use super::trig;
 
 /// `sgn(x) |x|^n` lane by lane, as [`Power::signed_pow`] computes it.
@@ -18,6 +19,30 @@ fn signed_pow<T: Lane>(power: Power, x: T) -> T {
         Power::OneAndHalf => x.zero_where_below(f64::MIN_POSITIVE, x * x.abs().sqrt()),
         Power::OneAndQuarter => x.zero_where_below(f64::MIN_POSITIVE, x * x.abs().sqrt().sqrt()),
         Power::General(n) => x.map(|v| Power::General(n).signed_pow(v)),
+    }
+}
+
+/// The derivative of [`signed_pow`]: `n |x|^(n-1)`, zero where `signed_pow` is zero (as
+/// the dual numbers of [`Power::signed_pow`] give it).
+#[inline(always)]
+fn signed_pow_slope<T: Lane>(power: Power, x: T) -> T {
+    let slope = match power {
+        Power::Linear => return T::splat(1.0),
+        Power::OneAndHalf => T::splat(1.5) * x.abs().sqrt(),
+        Power::OneAndQuarter => T::splat(1.25) * x.abs().sqrt().sqrt(),
+        Power::General(n) => x.map(|v| n * v.abs().powf(n - 1.0)),
+    };
+    x.zero_where_below(f64::MIN_POSITIVE, slope)
+}
+
+/// As [`TyreContact::transmitted`] for the tyre force `spring_damper`: `value` (the force
+/// or one of its derivatives) where the tyre transmits, zero where a unilateral tyre would
+/// pull.
+#[inline(always)]
+fn transmitted<T: Lane>(law: TyreContact, spring_damper: T, value: T) -> T {
+    match law {
+        TyreContact::Bilateral => value,
+        TyreContact::Unilateral => spring_damper.select_negative(value, T::splat(0.0)),
     }
 }
 
@@ -110,7 +135,53 @@ impl<T: Lane> Coefficients<T> {
         y: &[T; STATE_LEN],
         out: &mut [T; STATE_LEN],
     ) {
-        let np = self.seats;
+        self.evaluate(road_height, road_rate, y, out, None)
+    }
+
+    /// [`Self::derivative_into`], recording into `factors` the derivatives of the nonlinear
+    /// terms that the tangent-linear model (`tangent.rs`) needs; `out` has the same bits.
+    #[inline(always)]
+    pub fn linearize_into(
+        &self,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+        factors: &mut Factors<T>,
+    ) {
+        self.evaluate(road_height, road_rate, y, out, Some(factors))
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+        factors: Option<&mut Factors<T>>,
+    ) {
+        // One copy per seat count: every index is then a constant.
+        match self.seats {
+            0 => self.evaluate_with_seats::<0>(road_height, road_rate, y, out, factors),
+            1 => self.evaluate_with_seats::<1>(road_height, road_rate, y, out, factors),
+            2 => self.evaluate_with_seats::<2>(road_height, road_rate, y, out, factors),
+            3 => self.evaluate_with_seats::<3>(road_height, road_rate, y, out, factors),
+            _ => self.evaluate_with_seats::<4>(road_height, road_rate, y, out, factors),
+        }
+    }
+
+    /// The right-hand side for `NP` occupied seats, recording into `factors` if given.
+    #[inline(always)]
+    fn evaluate_with_seats<const NP: usize>(
+        &self,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+        mut factors: Option<&mut Factors<T>>,
+    ) {
+        let np = NP;
         let dof = 7 + np;
         let zero = T::splat(0.0);
         let q: [T; 7] = std::array::from_fn(|i| y[np + i]);
@@ -131,7 +202,7 @@ impl<T: Lane> Coefficients<T> {
         let mut roll = zero;
         let mut pitch = zero;
         let mut seat_acc = [zero; 4];
-        for s in 0..np.min(4) {
+        for s in 0..np {
             let (disp, vel) = point(self.seat_x[s], self.seat_y[s]);
             let elastic =
                 (y[s] - disp) * self.seat_stiffness[s] + (y[dof + s] - vel) * self.seat_damping[s];
@@ -147,25 +218,39 @@ impl<T: Lane> Coefficients<T> {
             let extension_rate = vel - v[3 + j];
             let damping = extension_rate
                 .select_nonnegative(self.damping_rebound[j], self.damping_compression[j]);
-            let suspension = signed_pow(
-                self.suspension_power[j],
-                disp - q[3 + j] - self.suspension_deflection[j],
-            ) * self.suspension_coefficient[j]
+            let extension = disp - q[3 + j] - self.suspension_deflection[j];
+            let suspension = signed_pow(self.suspension_power[j], extension)
+                * self.suspension_coefficient[j]
                 + extension_rate * damping;
             heave = heave - suspension;
             roll = roll - suspension * self.corner_y[j];
             pitch = pitch + suspension * self.corner_x[j];
-            let tyre = signed_pow(
-                self.tyre_power[j],
-                q[3 + j] - road_height[j] - self.tyre_deflection[j],
-            ) * self.tyre_coefficient[j]
+            let tyre_extension = q[3 + j] - road_height[j] - self.tyre_deflection[j];
+            let spring_damper = signed_pow(self.tyre_power[j], tyre_extension)
+                * self.tyre_coefficient[j]
                 + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
-            // As `TyreContact::transmitted`: a unilateral tyre only pushes.
-            let tyre = match self.tyre_contact {
-                TyreContact::Bilateral => tyre,
-                TyreContact::Unilateral => tyre.select_negative(tyre, zero),
-            };
+            let tyre = transmitted(self.tyre_contact, spring_damper, spring_damper);
             wheel_acc[j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
+            if let Some(f) = factors.as_deref_mut() {
+                f.suspension_stiffness[j] = signed_pow_slope(self.suspension_power[j], extension)
+                    * self.suspension_coefficient[j];
+                f.suspension_damping[j] = damping;
+                let law = self.tyre_contact;
+                f.tyre_stiffness[j] = transmitted(
+                    law,
+                    spring_damper,
+                    signed_pow_slope(self.tyre_power[j], tyre_extension) * self.tyre_coefficient[j],
+                );
+                f.tyre_damping[j] = transmitted(law, spring_damper, self.tyre_damping[j]);
+            }
+        }
+        if let Some(f) = factors {
+            f.cos_phi = cos_phi;
+            f.cos_theta = cos_theta;
+            f.roll_rate_by_roll = -(sin_phi * v[1]);
+            f.pitch_rate_by_pitch = -(sin_theta * v[2]);
+            f.roll_moment_by_roll = -(roll * sin_phi);
+            f.pitch_moment_by_pitch = -(pitch * sin_theta);
         }
         // Fixed-length blocks written in order, each overwriting the tail of the previous one
         // (runtime lengths would be library calls): velocities (slots dof..11 of the first

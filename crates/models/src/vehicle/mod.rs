@@ -14,6 +14,7 @@ mod road;
 mod roads;
 mod seats;
 mod sweep;
+mod tangent;
 mod trig;
 
 pub use contact::TyreContact;
@@ -32,3 +33,4 @@ pub use roads::{
 };
 pub use seats::{Seat, Seats};
 pub use sweep::{VehicleTask, SWEEP_EXPONENT_PERIODS};
+pub use tangent::VehicleLinearization;

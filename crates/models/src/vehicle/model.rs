@@ -18,6 +18,7 @@ use super::equations::Coefficients;
 use super::params::{ParamError, Params};
 use super::road::{Road, RoadTable, SineRoad, WheelInputs};
 use super::seats::{Seat, Seats};
+use super::tangent::{Factors, VehicleLinearization};
 use super::trig;
 
 /// Number of `f64` slots in a vehicle state (positions and velocities of 11 DOF).
@@ -635,9 +636,10 @@ impl<R: Road> System for FullVehicle<R> {
 impl<R: Road> Linearized<STATE_LEN> for FullVehicle<R> {
     #[inline]
     fn jvp(&self, t: f64, y: &VehicleState, v: &VehicleState) -> VehicleState {
-        self.dual_rhs(t, y, v).1
+        self.linearize(t, y).1.jvp(v)
     }
 
+    /// `f` is [`System::rhs`]'s, bit for bit; the tangent vectors share one linearisation.
     #[inline]
     fn rhs_and_jvps(
         &self,
@@ -647,24 +649,35 @@ impl<R: Road> Linearized<STATE_LEN> for FullVehicle<R> {
         out: &mut [VehicleState],
     ) -> VehicleState {
         if vs.is_empty() {
-            return self.derivative(t, y);
+            return self.rhs(t, y);
         }
-        let mut base = [0.0; STATE_LEN];
-        for (k, (o, v)) in out.iter_mut().zip(vs).enumerate() {
-            let (f, jv) = self.dual_rhs(t, y, v);
-            if k == 0 {
-                base = f;
-            }
-            *o = jv;
-        }
-        base
+        let (f, linearization) = self.linearize(t, y);
+        linearization.jvps(vs, out);
+        f
     }
 }
 
 impl<R: Road> FullVehicle<R> {
-    /// `f(t, y)` and `J(t, y) v` from one evaluation in dual numbers.
+    /// `f(t, y)` (the bits of [`System::rhs`]) and the Jacobian at `(t, y)`, from one
+    /// evaluation of the right-hand side.
     #[inline]
-    fn dual_rhs(&self, t: f64, y: &VehicleState, v: &VehicleState) -> (VehicleState, VehicleState) {
+    pub fn linearize(&self, t: f64, y: &VehicleState) -> (VehicleState, VehicleLinearization<'_>) {
+        let road = self.road_inputs(t);
+        let mut f = [0.0; STATE_LEN];
+        let mut factors = Factors::default();
+        self.coefficients
+            .linearize_into(&road.height, &road.rate, y, &mut f, &mut factors);
+        (f, VehicleLinearization::new(&self.coefficients, factors))
+    }
+
+    /// `f(t, y)` and `J(t, y) v` by dual numbers through the generic scalar reference: the
+    /// independent check of [`FullVehicle::linearize`].
+    pub fn dual_rhs(
+        &self,
+        t: f64,
+        y: &VehicleState,
+        v: &VehicleState,
+    ) -> (VehicleState, VehicleState) {
         let mut dual = [Dual64::new(0.0, 0.0); STATE_LEN];
         for ((d, &yi), &vi) in dual.iter_mut().zip(y).zip(v) {
             *d = Dual64::new(yi, vi);

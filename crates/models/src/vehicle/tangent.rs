@@ -1,0 +1,124 @@
+//! The vehicle's tangent-linear model, written by hand: the right-hand side records the
+//! derivatives of its nonlinear terms ([`Factors`]) in the pass that computes `f`, and every
+//! tangent vector `v` then costs only the linear combination `J v` of those factors.
+//!
+//! Conventions are the right-hand side's (`equations.rs`): each damper's coefficient is the
+//! one its branch takes (the switch itself has no derivative), `sgn(u)|u|^n` has derivative
+//! `n |u|^(n-1)` (zero where the force law is zero), and a unilateral tyre off the road
+//! transmits nothing, so its row has no tyre terms.
+
+use super::equations::Coefficients;
+use super::model::{VehicleState, STATE_LEN};
+
+/// The derivatives of the right-hand side's nonlinear terms at one state (one lane per
+/// vehicle), per corner fl, fr, rl, rr where indexed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(super) struct Factors<T = f64> {
+    pub cos_phi: T,
+    pub cos_theta: T,
+    /// `d(cos(phi) phi')/d phi = -sin(phi) phi'` (1/s).
+    pub roll_rate_by_roll: T,
+    /// `-sin(theta) theta'` (1/s).
+    pub pitch_rate_by_pitch: T,
+    /// `d(M_roll cos(phi))/d phi` through the cosine: `-M_roll sin(phi)` (N m).
+    pub roll_moment_by_roll: T,
+    /// `-M_pitch sin(theta)` (N m).
+    pub pitch_moment_by_pitch: T,
+    /// Suspension force per unit extension (N/m).
+    pub suspension_stiffness: [T; 4],
+    /// Damper coefficient of the branch taken (N s/m).
+    pub suspension_damping: [T; 4],
+    /// Tyre force per unit wheel displacement (N/m), zero while the tyre transmits nothing.
+    pub tyre_stiffness: [T; 4],
+    /// Tyre force per unit wheel velocity (N s/m), zero while the tyre transmits nothing.
+    pub tyre_damping: [T; 4],
+}
+
+/// The Jacobian `J(t, y) = df/dy` of the vehicle at one `(t, y)`, from
+/// [`FullVehicle::linearize`](super::FullVehicle::linearize): apply it to tangent vectors
+/// with [`VehicleLinearization::jvp`].
+#[derive(Debug, Clone, Copy)]
+pub struct VehicleLinearization<'a> {
+    coefficients: &'a Coefficients<f64>,
+    factors: Factors,
+}
+
+impl<'a> VehicleLinearization<'a> {
+    pub(super) fn new(coefficients: &'a Coefficients<f64>, factors: Factors) -> Self {
+        VehicleLinearization {
+            coefficients,
+            factors,
+        }
+    }
+
+    /// `J v`; components from `2 dof` on are zero.
+    pub fn jvp(&self, v: &VehicleState) -> VehicleState {
+        let mut out = [0.0; STATE_LEN];
+        self.jvps(std::slice::from_ref(v), std::slice::from_mut(&mut out));
+        out
+    }
+
+    /// `out[i] = J vs[i]` for every `i` (as many as the shorter slice holds).
+    pub fn jvps(&self, vs: &[VehicleState], out: &mut [VehicleState]) {
+        // One copy per seat count, as for the right-hand side.
+        match self.coefficients.seats {
+            0 => self.jvps_with_seats::<0>(vs, out),
+            1 => self.jvps_with_seats::<1>(vs, out),
+            2 => self.jvps_with_seats::<2>(vs, out),
+            3 => self.jvps_with_seats::<3>(vs, out),
+            _ => self.jvps_with_seats::<4>(vs, out),
+        }
+    }
+
+    fn jvps_with_seats<const NP: usize>(&self, vs: &[VehicleState], out: &mut [VehicleState]) {
+        for (v, o) in vs.iter().zip(out) {
+            *o = self.jvp_with_seats::<NP>(v);
+        }
+    }
+
+    /// The derivative of the right-hand side in `equations.rs` along `d`, term by term.
+    #[inline(always)]
+    fn jvp_with_seats<const NP: usize>(&self, d: &VehicleState) -> VehicleState {
+        let c = self.coefficients;
+        let f = &self.factors;
+        let dof = 7 + NP;
+        let dq: [f64; 7] = std::array::from_fn(|i| d[NP + i]);
+        let dv: [f64; 7] = std::array::from_fn(|i| d[dof + NP + i]);
+        let d_sin_phi = f.cos_phi * dq[1];
+        let d_sin_theta = f.cos_theta * dq[2];
+        let d_roll_rate = f.cos_phi * dv[1] + f.roll_rate_by_roll * dq[1];
+        let d_pitch_rate = f.cos_theta * dv[2] + f.pitch_rate_by_pitch * dq[2];
+        let point = |x: f64, y: f64| {
+            (
+                dq[0] + d_sin_phi * y - d_sin_theta * x,
+                dv[0] + d_roll_rate * y - d_pitch_rate * x,
+            )
+        };
+        let mut out = [0.0; STATE_LEN];
+        let (mut heave, mut roll, mut pitch) = (0.0, 0.0, 0.0);
+        for s in 0..NP {
+            let (disp, vel) = point(c.seat_x[s], c.seat_y[s]);
+            let elastic =
+                (d[s] - disp) * c.seat_stiffness[s] + (d[dof + s] - vel) * c.seat_damping[s];
+            out[dof + s] = -elastic * c.seat_inv_mass[s];
+            heave += elastic;
+            roll += elastic * c.seat_y[s];
+            pitch -= elastic * c.seat_x[s];
+        }
+        for j in 0..4 {
+            let (disp, vel) = point(c.corner_x[j], c.corner_y[j]);
+            let suspension = (disp - dq[3 + j]) * f.suspension_stiffness[j]
+                + (vel - dv[3 + j]) * f.suspension_damping[j];
+            heave -= suspension;
+            roll -= suspension * c.corner_y[j];
+            pitch += suspension * c.corner_x[j];
+            let tyre = dq[3 + j] * f.tyre_stiffness[j] + dv[3 + j] * f.tyre_damping[j];
+            out[dof + NP + 3 + j] = (suspension - tyre) * c.inv_unsprung_mass[j];
+        }
+        out[..dof].copy_from_slice(&d[dof..2 * dof]);
+        out[dof + NP] = heave * c.inv_m_s;
+        out[dof + NP + 1] = (roll * f.cos_phi + f.roll_moment_by_roll * dq[1]) * c.inv_i_phi;
+        out[dof + NP + 2] = (pitch * f.cos_theta + f.pitch_moment_by_pitch * dq[2]) * c.inv_i_theta;
+        out
+    }
+}
