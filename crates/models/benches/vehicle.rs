@@ -1,5 +1,6 @@
-//! Speed of the 11-DOF model: one right-hand side, one Jacobian-vector product, one RK4 step,
-//! the maximal exponent and Newton on a periodic orbit.
+//! Speed of the 11-DOF model: one right-hand side, Jacobian-vector products (the tangent
+//! model, and dual numbers for comparison), one RK4 step, the maximal exponent and Newton on
+//! a periodic orbit.
 //!
 //! Run with `cargo bench -p ridechaos-models --features bench --bench vehicle`.
 
@@ -53,8 +54,24 @@ fn bench(c: &mut Criterion) {
     c.bench_function("rhs 11-DOF ISO 8608 class C road at 20 m/s", |b| {
         b.iter(|| on_road.rhs(black_box(12.345), black_box(&y)))
     });
-    c.bench_function("rhs + jvp 11-DOF (dual numbers)", |b| {
-        b.iter(|| vehicle.jvp(black_box(0.123), black_box(&y), black_box(&v)))
+    c.bench_function("rhs + jvp 11-DOF (tangent model)", |b| {
+        b.iter(|| {
+            vehicle
+                .linearize(black_box(0.123), black_box(&y))
+                .1
+                .jvp(black_box(&v))
+        })
+    });
+    c.bench_function("rhs + jvp 11-DOF (dual numbers, the reference)", |b| {
+        b.iter(|| vehicle.dual_rhs(black_box(0.123), black_box(&y), black_box(&v)))
+    });
+    // The variational system of the spectrum and of Newton's monodromy: 22 tangent vectors.
+    let basis: Vec<[f64; STATE_LEN]> = (0..STATE_LEN)
+        .map(|k| std::array::from_fn(|i| if i == k { 1.0 } else { 0.0 }))
+        .collect();
+    let mut columns = vec![[0.0; STATE_LEN]; STATE_LEN];
+    c.bench_function("rhs + 22 jvps 11-DOF (tangent model)", |b| {
+        b.iter(|| vehicle.rhs_and_jvps(black_box(0.123), black_box(&y), &basis, &mut columns))
     });
     let h = 1.0 / (params.freq * 200.0);
     let mut rk4 = Rk4::new(0.0, y, h);

@@ -1,8 +1,10 @@
 //! The right-hand side for real states, written once for any [`Lane`] type: `f64` for one
 //! vehicle, [`Pack`](ridechaos_core::lanes::Pack) for several vehicles advanced in
 //! lock-step, one per lane. The operations and their order are those of the generic scalar
-//! reference in `model.rs` (the one the Jacobian uses), so the lanes reproduce one vehicle's
-//! bytes and the fast path reproduces the reference's.
+//! reference in `model.rs` (whose dual numbers check the tangent model), so the lanes
+//! reproduce one vehicle's bytes and the fast path reproduces the reference's. Evaluated
+//! with [`Factors`], it also records the derivatives of its nonlinear terms for the
+//! hand-written tangent-linear model of `tangent.rs`.
 
 use ridechaos_core::lanes::Lane;
 

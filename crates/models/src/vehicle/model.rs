@@ -31,8 +31,9 @@ pub type VehicleState = [f64; STATE_LEN];
 pub(crate) const BODY_NAMES: [&str; 7] =
     ["z_s", "phi", "theta", "zu_fl", "zu_fr", "zu_rl", "zu_rr"];
 
-/// A real scalar or a dual number: the right-hand side is written once for both, so the
-/// Jacobian-vector product is exact and can never disagree with the force laws.
+/// A real scalar or a dual number: the reference right-hand side is written once for both,
+/// so its dual numbers give an exact Jacobian-vector product of the same force laws, the
+/// independent check of the hand-written tangent model.
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
@@ -490,7 +491,7 @@ impl<R: Road> FullVehicle<R> {
         out
     }
 
-    /// `f(t, y)` by the generic scalar reference path (the one the Jacobian uses); the fast
+    /// `f(t, y)` by the generic scalar reference path (the one [`Self::dual_rhs`] uses); the fast
     /// path of [`System::rhs`] gives the same bits.
     pub fn rhs_reference(&self, t: f64, y: &VehicleState) -> VehicleState {
         self.derivative(t, y)
