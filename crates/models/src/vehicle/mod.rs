@@ -15,6 +15,7 @@ mod road;
 mod roads;
 mod seats;
 mod sweep;
+mod tangent;
 mod trig;
 
 pub use contact::TyreContact;
@@ -36,3 +37,4 @@ pub use roads::{
 };
 pub use seats::{Seat, Seats};
 pub use sweep::{VehicleTask, SWEEP_EXPONENT_PERIODS};
+pub use tangent::VehicleLinearization;
