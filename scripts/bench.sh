@@ -53,7 +53,7 @@ reps=1 best figure6-3601x500T bifurcation --param phase_fr --from 0 --to 360 --s
   --mode independent --coord z_s --transient 300 --periods 200
 rss3601=$rss
 reps=1 best figure5-up-and-down frequency-response --from 0.01 --to 10 --step 0.001 \
-  --direction both --coord z_s
+  --direction both --coord z_s --yes
 fig5=$secs
 if [ "${REPRODUCE:-0}" = 1 ]; then
   reps=1 best reproduce-all reproduce --figure all
