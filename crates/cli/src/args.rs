@@ -7,10 +7,10 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use ridechaos::output::Output;
 pub use ridechaos::setup::Method;
 use ridechaos::setup::{Setup, SimOptions};
+use ridechaos::sweep::SweepOptions;
 use ridechaos::system::SystemName;
 use ridechaos_core::sweep::{Direction, Shard, SweepMode};
 
-use crate::bad_input;
 use crate::commands;
 
 /// Simulate nonlinear vehicle ride models and tell, with evidence, whether their vibration
@@ -250,35 +250,31 @@ pub struct SweepArgs {
 }
 
 impl SweepArgs {
+    /// The options as the library takes them.
+    pub fn options(&self) -> SweepOptions {
+        SweepOptions {
+            coord: self.coord.clone(),
+            lyapunov: self.lyapunov,
+            max_step: self.max_step,
+            resume: self.resume,
+            shard: self.shard.clone(),
+            max_points: self.max_points,
+        }
+    }
+
     /// `--coord` must name at least one coordinate (verdict sweeps).
     pub fn require_coords(&self) -> Result<()> {
-        if self.coord.is_empty() {
-            return Err(crate::bad_input(
-                "--coord NAME[,NAME...] is required: the coordinates whose section is recorded (or give --metric for a ride-metric sweep)",
-            ));
-        }
-        Ok(())
+        self.options().require_coords()
     }
 
     /// The shard, validated.
     pub fn shard(&self) -> Result<Shard> {
-        match &self.shard {
-            None => Ok(Shard::WHOLE),
-            Some(text) => text
-                .parse()
-                .map_err(|e: ridechaos_core::sweep::ShardError| bad_input(e.to_string())),
-        }
+        self.options().shard()
     }
 
     /// The largest step, validated; `default` when not given.
     pub fn max_step(&self, default: f64) -> Result<f64> {
-        match self.max_step {
-            None => Ok(default),
-            Some(h) if h.is_finite() && h > 0.0 => Ok(h),
-            Some(h) => Err(bad_input(format!(
-                "--max-step {h}: must be a positive number of seconds"
-            ))),
-        }
+        self.options().max_step(default)
     }
 }
 

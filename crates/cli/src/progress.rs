@@ -6,6 +6,7 @@ use std::io::IsTerminal;
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use ridechaos::sweep::staged::Watch;
 use ridechaos_io::Staging;
 use serde_json::json;
 
@@ -101,6 +102,34 @@ impl Bar {
         if let Some(bar) = &self.0 {
             bar.finish_and_clear();
         }
+    }
+}
+
+/// A [`Bar`] of a staged sweep, shown once the run starts.
+pub struct BarWatch {
+    json: bool,
+    bar: Bar,
+}
+
+impl BarWatch {
+    /// Nothing shown yet; with `json` nothing ever is.
+    pub fn new(json: bool) -> BarWatch {
+        BarWatch {
+            json,
+            bar: Bar(None),
+        }
+    }
+}
+
+impl Watch for BarWatch {
+    fn start(&mut self, total: usize, done: usize) {
+        self.bar = Bar::new(total, done, self.json);
+    }
+    fn point_done(&mut self) {
+        self.bar.inc();
+    }
+    fn finish(&mut self) {
+        self.bar.finish();
     }
 }
 

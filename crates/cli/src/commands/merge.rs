@@ -296,9 +296,9 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     let mut sweep = first.sweep.clone();
     sweep["shard"] = json!("1/1");
     let summary = if command == "bifurcation" {
-        super::bifurcation::write_summary(dir.path(), &sweep)?
+        ridechaos::sweep::bifurcation::summarise(dir.path(), &sweep)?
     } else {
-        super::map::write_summary(dir.path(), &sweep)?
+        ridechaos::sweep::map::summarise(dir.path(), &sweep)?
     };
     let info = ManifestInfo {
         parameters: first.manifest.parameters.clone(),

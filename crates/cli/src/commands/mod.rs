@@ -14,11 +14,11 @@ mod params;
 pub mod poincare;
 pub mod reproduce;
 pub mod ride;
-mod ride_sweep;
 pub mod simulate;
 pub mod spectrum;
 
 use anyhow::Result;
+use ridechaos::sweep::staged::{self, Staged};
 
 use crate::args::{Cli, Command};
 
@@ -66,42 +66,51 @@ pub fn open_sweep(
     folder: &str,
     identity: &serde_json::Value,
 ) -> Result<Option<ridechaos_io::Staging>> {
-    let out = ridechaos::output::out_path(sim.out.as_deref(), folder);
-    let staging_exists = out
-        .file_name()
-        .zip(out.parent())
-        .is_some_and(|(name, parent)| {
-            let mut hidden = std::ffi::OsString::from(".");
-            hidden.push(name);
-            hidden.push(".partial");
-            parent.join(hidden).is_dir()
-        });
-    if resume && !staging_exists && ridechaos_io::staging::is_finished(&out, identity) {
-        if sim.json {
-            print_json(&serde_json::json!({
-                "finished": true,
-                "already_finished": true,
-                "out": out,
-            }));
-        } else {
-            eprintln!(
-                "--resume: {} already holds this sweep, finished, with the same settings; \
-                 nothing to compute (run without --resume to compute it again)",
-                out.display()
-            );
+    match staged::open(sim.out.as_deref(), folder, identity, resume, sim.force)? {
+        staged::Opened::Staging(staging) => Ok(Some(staging)),
+        staged::Opened::AlreadyFinished(out) => {
+            print_already_finished(&out, sim.json);
+            Ok(None)
         }
-        return Ok(None);
     }
-    let replace = if sim.force {
-        ridechaos_io::Replace::Anything
+}
+
+fn print_already_finished(out: &std::path::Path, json: bool) {
+    if json {
+        print_json(&serde_json::json!({
+            "finished": true,
+            "already_finished": true,
+            "out": out,
+        }));
     } else {
-        ridechaos_io::Replace::OutputOnly
-    };
-    Ok(Some(ridechaos_io::Staging::open(
-        sim.out.as_deref(),
-        folder,
-        identity,
-        resume,
-        replace,
-    )?))
+        eprintln!(
+            "--resume: {} already holds this sweep, finished, with the same settings; \
+             nothing to compute (run without --resume to compute it again)",
+            out.display()
+        );
+    }
+}
+
+/// Tells how a staged sweep ended: `committed(out, elapsed_s, points, summary)` prints a
+/// finished one.
+pub fn print_staged<S>(
+    staged: Staged<S>,
+    json: bool,
+    committed: impl FnOnce(&std::path::Path, f64, usize, S),
+) -> Result<()> {
+    match staged {
+        Staged::AlreadyFinished(out) => print_already_finished(&out, json),
+        Staged::Stopped {
+            staging,
+            completed,
+            total,
+        } => crate::progress::report_stopped(&staging, completed, total, json),
+        Staged::Committed {
+            out,
+            elapsed_s,
+            total,
+            summary,
+        } => committed(&out, elapsed_s, total, summary),
+    }
+    Ok(())
 }

@@ -1,16 +1,175 @@
-//! The summary of a finished bifurcation sweep: its figure and the verdict per point, read
-//! back from the sweep's CSV files one line at a time, so that memory stays bounded
-//! whatever the sweep's size.
+//! `bifurcation`: the stroboscopic samples of some coordinates against one parameter
+//! stepped over a grid, with a verdict per parameter value; and the summary of a finished
+//! sweep (its figure and the verdict per point), read back from the sweep's CSV files one
+//! line at a time, so that memory stays bounded whatever the sweep's size.
+//!
+//! Writes `bifurcation.csv` (`param, coord, value`: one row per Poincare sample, points in
+//! visiting order, a point's coordinates in `--coord` order), `points.csv` (one row per
+//! parameter value, in visiting order), `bifurcation.png` and `manifest.json`.
 
 use std::io::BufRead;
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
-use ridechaos_models::vehicle::Coord;
+use ridechaos_core::sweep::{GridOptions, Point, PointOutcome, Sweep, SweepMode};
+use ridechaos_io::{Rows, Val};
+use ridechaos_models::vehicle::{Coord, VehicleTask};
 use ridechaos_plot::{Colormap, DensityPanel, FigureSpec};
-use serde_json::Value;
+use serde_json::{json, Value};
 
-use super::{identity_coords, param_label};
+use super::staged::{self, Stage, Staged, Watch};
+use super::{
+    build_grid, check_param, check_points, file_spec, forcing_periods, identity_coords, names,
+    parallelism, param_label, parse_coords, period_val, LineRequest,
+};
+use crate::limits::check_sweep_work;
+use crate::setup::{Setup, SimOptions};
+
+/// Columns of `bifurcation.csv`.
+pub const SAMPLES_HEADER: [&str; 3] = ["param", "coord", "value"];
+/// Columns of `points.csv`.
+pub const POINTS_HEADER: [&str; 7] = [
+    "index",
+    "param",
+    "verdict",
+    "period",
+    "mle_per_s",
+    "zero_one_k",
+    "distinct_points",
+];
+
+/// What a finished verdict sweep reports: the verdict per point and the model's degrees of
+/// freedom.
+pub struct Summary {
+    pub points: Vec<PointSummary>,
+    pub dof: usize,
+}
+
+/// Runs the verdict sweep `request` into its output folder (`out/bifurcation` by default).
+pub fn run(
+    sim: &SimOptions,
+    request: &LineRequest,
+    watch: &mut dyn Watch,
+) -> Result<Staged<Summary>> {
+    let setup = Setup::from_options(sim)?;
+    let axis = &request.axis;
+    let options = &request.options;
+    check_param(&axis.param, "--param")?;
+    let vehicle = setup.sweep_vehicle()?;
+    options.require_coords()?;
+    let coords = parse_coords(&options.coord, &vehicle)?;
+    let grid = build_grid(axis.from, axis.to, axis.step, &GridOptions::DEFAULT)?;
+    check_points(
+        &setup.params,
+        grid.values().map(|v| vec![(axis.param.as_str(), v)]),
+        "--from/--to",
+    )?;
+    let shard = options.shard()?;
+    let (mode, direction) = (request.mode, request.direction);
+    let sweep = Sweep::new(grid, direction, mode)
+        .with_parallelism(parallelism(setup.threads)?)
+        .with_shard(shard)
+        .map_err(|e| crate::bad_input(e.to_string()))?;
+    let max_step = options.max_step(f64::INFINITY)?;
+    let settings = setup.point_settings(max_step, options.lyapunov, 0.0, 0.0);
+    let periods_s = forcing_periods(
+        &setup.params,
+        &[(&axis.param, grid.from()), (&axis.param, grid.last())],
+    );
+    check_sweep_work(&setup, &settings, &periods_s, sweep.total(), coords.len())?;
+    let mut identity = json!({
+        "command": "bifurcation",
+        "param": axis.param,
+        "grid": {"from": grid.from(), "step": grid.step(), "count": grid.len()},
+        "mode": mode,
+        "direction": direction,
+        "coords": coords.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        "parameters": setup.params_json(),
+        "seats": setup.seat_letters(),
+        "point": settings.json(),
+        "shard": shard.to_string(),
+    });
+    setup.note_tyre_contact(&mut identity);
+    let staging = match staged::open(
+        sim.out.as_deref(),
+        "bifurcation",
+        &identity,
+        options.resume,
+        sim.force,
+    )? {
+        staged::Opened::Staging(staging) => staging,
+        staged::Opened::AlreadyFinished(out) => return Ok(Staged::AlreadyFinished(out)),
+    };
+    let task = VehicleTask::new(
+        setup.params,
+        setup.seats,
+        vec![axis.param.clone()],
+        coords.clone(),
+        settings.clone(),
+        vehicle.dof(),
+    )
+    .with_tyre_contact(setup.road.tyre_contact);
+    let files = [
+        file_spec("bifurcation.csv", names(&SAMPLES_HEADER)),
+        file_spec("points.csv", names(&POINTS_HEADER)),
+    ];
+    let stage = Stage {
+        part: "sweep",
+        files: &files,
+        keep_state: mode == SweepMode::Continuation,
+        max_points: options.max_points,
+    };
+    let format = |p: &Point, o: &PointOutcome| point_rows(p, o, &coords);
+    let dof = vehicle.dof();
+    staged::run(
+        staging,
+        &sweep,
+        &task,
+        &stage,
+        &format,
+        watch,
+        |dir| {
+            Ok(Summary {
+                points: write_summary(dir, &identity)?,
+                dof,
+            })
+        },
+        setup.manifest_info(&settings, &identity),
+    )
+}
+
+/// The rows of one point: its samples, then its verdict.
+fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
+    let samples = coords
+        .iter()
+        .zip(&o.section)
+        .flat_map(|(c, values)| {
+            values
+                .iter()
+                .map(|&v| vec![Val::Num(p.value), Val::Text(c.name.clone()), Val::Num(v)])
+        })
+        .collect();
+    let verdict = vec![vec![
+        Val::Num(p.index as f64),
+        Val::Num(p.value),
+        Val::Text(o.verdict_name().to_string()),
+        period_val(o),
+        Val::opt(o.mle_per_s),
+        Val::opt(o.zero_one_k),
+        Val::opt(o.distinct_points.map(|n| n as f64)),
+    ]];
+    vec![samples, verdict]
+}
+
+/// The summary of a finished sweep in `dir` (figure drawn): the ride metrics' or the
+/// verdicts'.
+pub fn summarise(dir: &Path, identity: &Value) -> Result<Value> {
+    if super::ride::is_metric_sweep(identity) {
+        return super::ride::write_bifurcation_summary(dir, identity);
+    }
+    let points = write_summary(dir, identity)?;
+    Ok(json!({ "points": points }))
+}
 
 /// Most samples per coordinate the figure is drawn from; a longer sweep is thinned to
 /// every k-th sample (in file order).

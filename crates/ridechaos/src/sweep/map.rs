@@ -1,14 +1,159 @@
-//! The summary of a finished two-parameter map: its verdict figure and counts, read back
-//! from `map.csv`.
+//! `map`: the verdict, period and amplitudes over a grid of two parameters; and the
+//! summary of a finished map (its verdict figure and counts), read back from `map.csv`.
+//!
+//! Rows of the map step `--param`, columns `--param2`. Writes `map.csv` (`row, col, param,
+//! param2, verdict, period, amplitude_<coord>..., mle_per_s`: one row per cell, rows
+//! ascending and the columns of each row in `--direction`), `map.png` (the verdicts) and
+//! `manifest.json`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Result;
+use ridechaos_core::sweep::{Cell, MapSweep, PointOutcome, SweepMode};
+use ridechaos_io::{Rows, Val};
+use ridechaos_models::vehicle::VehicleTask;
 use ridechaos_plot::{Category, FigureSpec, Heatmap, HeatmapValues, PALETTE};
 use serde_json::{json, Value};
 
-use super::{identity_coords, optional_column, param_label, read_table};
+use super::staged::{self, Stage, Staged, Watch};
+use super::{
+    check_distinct, check_param, check_points, file_spec, forcing_periods, identity_coords,
+    map_grid, optional_column, parallelism, param_label, parse_coords, period_val, read_table,
+    MapRequest,
+};
+use crate::limits::check_sweep_work;
+use crate::setup::{Setup, SimOptions};
+
+/// Columns of `map.csv` before the amplitudes.
+const LEADING: [&str; 6] = ["row", "col", "param", "param2", "verdict", "period"];
+
+/// The header of `map.csv` for `coords`.
+pub fn map_header(coords: &[String]) -> Vec<String> {
+    LEADING
+        .iter()
+        .map(|s| s.to_string())
+        .chain(coords.iter().map(|c| format!("amplitude_{c}")))
+        .chain(std::iter::once("mle_per_s".to_string()))
+        .collect()
+}
+
+/// Runs the verdict map `request` into its output folder (`out/map` by default); the
+/// summary holds the verdict counts.
+pub fn run(sim: &SimOptions, request: &MapRequest, watch: &mut dyn Watch) -> Result<Staged<Value>> {
+    let setup = Setup::from_options(sim)?;
+    let (row_axis, col_axis) = (&request.rows, &request.cols);
+    let options = &request.options;
+    check_param(&row_axis.param, "--param")?;
+    check_param(&col_axis.param, "--param2")?;
+    check_distinct(row_axis, col_axis)?;
+    let vehicle = setup.sweep_vehicle()?;
+    options.require_coords()?;
+    let coords = parse_coords(&options.coord, &vehicle)?;
+    let grid = map_grid(row_axis, col_axis)?;
+    let (rows, cols) = (*grid.rows(), *grid.cols());
+    check_points(
+        &setup.params,
+        rows.values().flat_map(|r| {
+            let (p, p2) = (row_axis.param.as_str(), col_axis.param.as_str());
+            cols.values().map(move |c| vec![(p, r), (p2, c)])
+        }),
+        "--from/--to/--from2/--to2",
+    )?;
+    let shard = options.shard()?;
+    let (mode, direction) = (request.mode, request.direction);
+    let sweep = MapSweep::new(grid, direction, mode)
+        .with_parallelism(parallelism(setup.threads)?)
+        .with_shard(shard);
+    let max_step = options.max_step(f64::INFINITY)?;
+    let settings = setup.point_settings(max_step, options.lyapunov, 0.0, 0.0);
+    let periods_s = forcing_periods(
+        &setup.params,
+        &[
+            (&row_axis.param, rows.from()),
+            (&row_axis.param, rows.last()),
+            (&col_axis.param, cols.from()),
+            (&col_axis.param, cols.last()),
+        ],
+    );
+    check_sweep_work(&setup, &settings, &periods_s, grid.len(), 0)?;
+    let names: Vec<String> = coords.iter().map(|c| c.name.clone()).collect();
+    let mut identity = json!({
+        "command": "map",
+        "param": row_axis.param,
+        "param2": col_axis.param,
+        "grid": {"from": rows.from(), "step": rows.step(), "count": rows.len()},
+        "grid2": {"from": cols.from(), "step": cols.step(), "count": cols.len()},
+        "mode": mode,
+        "direction": direction,
+        "coords": names,
+        "parameters": setup.params_json(),
+        "seats": setup.seat_letters(),
+        "point": settings.json(),
+        "shard": shard.to_string(),
+    });
+    setup.note_tyre_contact(&mut identity);
+    let staging = match staged::open(
+        sim.out.as_deref(),
+        "map",
+        &identity,
+        options.resume,
+        sim.force,
+    )? {
+        staged::Opened::Staging(staging) => staging,
+        staged::Opened::AlreadyFinished(out) => return Ok(Staged::AlreadyFinished(out)),
+    };
+    let task = VehicleTask::new(
+        setup.params,
+        setup.seats,
+        vec![row_axis.param.clone(), col_axis.param.clone()],
+        coords,
+        settings.clone(),
+        vehicle.dof(),
+    )
+    .with_tyre_contact(setup.road.tyre_contact);
+    let files = [file_spec("map.csv", map_header(&names))];
+    let stage = Stage {
+        part: "map",
+        files: &files,
+        keep_state: mode == SweepMode::Continuation,
+        max_points: options.max_points,
+    };
+    staged::run(
+        staging,
+        &sweep,
+        &task,
+        &stage,
+        &cell_rows,
+        watch,
+        |dir| write_summary(dir, &identity),
+        setup.manifest_info(&settings, &identity),
+    )
+}
+
+/// The row of one cell.
+fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
+    let mut row = vec![
+        Val::Num(c.row as f64),
+        Val::Num(c.col as f64),
+        Val::Num(c.row_value),
+        Val::Num(c.col_value),
+        Val::Text(o.verdict_name().to_string()),
+        period_val(o),
+    ];
+    row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));
+    row.push(Val::opt(o.mle_per_s));
+    vec![vec![row]]
+}
+
+/// The summary of a finished map in `dir` (figure drawn): the ride metrics' or the
+/// verdicts'.
+pub fn summarise(dir: &Path, identity: &Value) -> Result<Value> {
+    if super::ride::is_metric_sweep(identity) {
+        return super::ride::write_map_summary(dir, identity);
+    }
+    write_summary(dir, identity)
+}
 
 /// Categories of the verdict map.
 const CATEGORIES: [&str; 8] = [

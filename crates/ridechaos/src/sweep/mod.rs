@@ -6,8 +6,10 @@ use std::fs;
 use std::path::Path;
 
 use anyhow::Result;
-use ridechaos_core::sweep::{Grid, GridOptions, PointOutcome};
-use ridechaos_io::{format_f64, read_csv, CsvTable, Val};
+use ridechaos_core::sweep::{
+    Direction, Grid, GridOptions, Parallelism, PointOutcome, Shard, ShardError, SweepMode,
+};
+use ridechaos_io::{format_f64, read_csv, CsvTable, FileSpec, Val};
 use ridechaos_models::vehicle::{Coord, Params, Vehicle};
 use serde_json::Value;
 
@@ -16,6 +18,156 @@ use crate::bad_input;
 pub mod bifurcation;
 pub mod frequency_response;
 pub mod map;
+pub mod ride;
+pub mod staged;
+
+/// The options every sweep command takes besides its grid.
+#[derive(Debug, Clone, Default)]
+pub struct SweepOptions {
+    /// Coordinates to record (verdict sweeps).
+    pub coord: Vec<String>,
+    /// Also compute the maximal Lyapunov exponent at every point.
+    pub lyapunov: bool,
+    /// Largest integration step (s); `None` for the command's default.
+    pub max_step: Option<f64>,
+    /// Continue the unfinished run from its staging folder.
+    pub resume: bool,
+    /// Compute only part `i/n` of the visiting order.
+    pub shard: Option<String>,
+    /// Stop after computing this many points.
+    pub max_points: Option<usize>,
+}
+
+impl SweepOptions {
+    /// `coord` must name at least one coordinate (verdict sweeps).
+    pub fn require_coords(&self) -> Result<()> {
+        if self.coord.is_empty() {
+            return Err(bad_input(
+                "--coord NAME[,NAME...] is required: the coordinates whose section is recorded (or give --metric for a ride-metric sweep)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The shard, validated.
+    pub fn shard(&self) -> Result<Shard> {
+        match &self.shard {
+            None => Ok(Shard::WHOLE),
+            Some(text) => text
+                .parse()
+                .map_err(|e: ShardError| bad_input(e.to_string())),
+        }
+    }
+
+    /// The largest step (s), validated; `default` when not given.
+    pub fn max_step(&self, default: f64) -> Result<f64> {
+        match self.max_step {
+            None => Ok(default),
+            Some(h) if h.is_finite() && h > 0.0 => Ok(h),
+            Some(h) => Err(bad_input(format!(
+                "--max-step {h}: must be a positive number of seconds"
+            ))),
+        }
+    }
+}
+
+/// One swept parameter: `param` from `from` to `to` by `step`.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    pub param: String,
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+/// A one-parameter sweep (`bifurcation`).
+#[derive(Debug, Clone)]
+pub struct LineRequest {
+    pub axis: Axis,
+    pub mode: SweepMode,
+    pub direction: Direction,
+    pub options: SweepOptions,
+}
+
+/// A two-parameter sweep (`map`): rows step `rows`, columns `cols`.
+#[derive(Debug, Clone)]
+pub struct MapRequest {
+    pub rows: Axis,
+    pub cols: Axis,
+    pub mode: SweepMode,
+    /// The order of the columns within a row.
+    pub direction: Direction,
+    pub options: SweepOptions,
+}
+
+/// The options naming the column grid of a map.
+pub const COLUMN_GRID: GridOptions = GridOptions {
+    from: "--from2",
+    to: "--to2",
+    step: "--step2",
+};
+
+/// The worker threads, validated.
+pub fn parallelism(threads: usize) -> Result<Parallelism> {
+    Parallelism::new(threads).map_err(|e| bad_input(e.to_string()))
+}
+
+/// The forcing period (s) with each assignment of `values` set on `base` (for estimates: the
+/// extremes of a grid).
+pub fn forcing_periods(base: &Params, values: &[(&str, f64)]) -> Vec<f64> {
+    values
+        .iter()
+        .map(|&(name, value)| {
+            let mut p = *base;
+            match p.set(name, value) {
+                Ok(()) => 1.0 / p.freq,
+                Err(_) => 1.0 / base.freq,
+            }
+        })
+        .collect()
+}
+
+/// A CSV file's specification from its name and column names.
+pub fn file_spec(name: &'static str, columns: impl IntoIterator<Item = String>) -> FileSpec {
+    FileSpec {
+        name,
+        header: columns.into_iter().collect(),
+    }
+}
+
+/// Column names as owned strings.
+pub fn names(columns: &[&str]) -> Vec<String> {
+    columns.iter().map(|s| s.to_string()).collect()
+}
+
+/// A map's two parameters must differ.
+pub fn check_distinct(rows: &Axis, cols: &Axis) -> Result<()> {
+    if rows.param == cols.param {
+        return Err(bad_input(format!(
+            "--param2 {}: must differ from --param",
+            cols.param
+        )));
+    }
+    Ok(())
+}
+
+/// The grid of a map's rows and columns, within [`MAX_SWEEP_POINTS`] cells.
+pub fn map_grid(rows: &Axis, cols: &Axis) -> Result<ridechaos_core::sweep::Grid2> {
+    let row_grid = build_grid(rows.from, rows.to, rows.step, &GridOptions::DEFAULT)?;
+    let col_grid = build_grid(cols.from, cols.to, cols.step, &COLUMN_GRID)?;
+    let grid =
+        ridechaos_core::sweep::Grid2::new(row_grid, col_grid, &GridOptions::DEFAULT, &COLUMN_GRID)
+            .map_err(|e| bad_input(e.to_string()))?;
+    if grid.len() > MAX_SWEEP_POINTS {
+        return Err(bad_input(format!(
+            "the map would hold {} x {} cells, more than the limit of {MAX_SWEEP_POINTS}; \
+             increase --step or --step2",
+            row_grid.len(),
+            col_grid.len()
+        )));
+    }
+    Ok(grid)
+}
 
 /// The most points a 1-D sweep, or cells a map, may hold.
 pub const MAX_SWEEP_POINTS: usize = 1_000_000;

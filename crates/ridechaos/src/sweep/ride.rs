@@ -8,25 +8,25 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
-use ridechaos::setup::Setup;
-use ridechaos::sweep::{build_grid, param_label, read_table, MAX_SWEEP_POINTS};
+use anyhow::Result;
 use ridechaos_core::simulation::Window;
-use ridechaos_core::sweep::{
-    Cell, Grid2, GridOptions, MapSweep, Parallelism, Point, Sweep, SweepMode,
+use ridechaos_core::sweep::{Cell, GridOptions, MapSweep, Point, Sweep, SweepMode};
+use ridechaos_io::{Rows, Val};
+use ridechaos_models::vehicle::{
+    metric_names, AnyRoad, Params, RideOutcome, RideTask, RoadBuilder,
 };
-use ridechaos_io::{FileSpec, PartSink, Rows, Val};
-use ridechaos_models::vehicle::{metric_names, AnyRoad, Params, RideOutcome, RideTask, STATE_LEN};
 use ridechaos_plot::{
     multi_panel, Axes, Colormap, Curve, FigureSpec, Heatmap, HeatmapValues, Panel,
 };
 use serde_json::{json, Value};
 
-use super::bifurcation::BifurcationArgs;
-use super::map::MapArgs;
-use super::print_json;
+use super::staged::{self, Stage, Staged, Watch};
+use super::{
+    build_grid, check_distinct, file_spec, map_grid, names, parallelism, param_label, read_table,
+    LineRequest, MapRequest,
+};
 use crate::bad_input;
-use crate::progress::{report_stopped, Bar};
+use crate::setup::{Setup, SimOptions};
 
 /// The metric names of `--metric`, checked against the model's seats.
 fn check_metrics(text: &str, setup: &Setup) -> Result<Vec<String>> {
@@ -48,7 +48,7 @@ fn check_metrics(text: &str, setup: &Setup) -> Result<Vec<String>> {
     Ok(metrics)
 }
 
-/// A swept name: a parameter, or a road value of [`ridechaos::road::RoadSetup::sweepable`].
+/// A swept name: a parameter, or a road value of [`crate::road::RoadSetup::sweepable`].
 fn check_name(name: &str, option: &str, setup: &Setup) -> Result<()> {
     if Params::default().get(name).is_ok() || setup.road.sweepable().contains(&name) {
         return Ok(());
@@ -125,30 +125,35 @@ fn status(o: &RideOutcome) -> Val {
     Val::Text(if o.is_some() { "ok" } else { "diverged" }.to_string())
 }
 
-/// `bifurcation --metric`.
-pub fn bifurcation(args: &BifurcationArgs, metric: &str) -> Result<()> {
-    let setup = args.sim.setup()?;
-    let metrics = check_metrics(metric, &setup)?;
-    check_name(&args.param, "--param", &setup)?;
-    let grid = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
+/// Runs the ride-metric sweep `request` of the comma-separated `metrics` into its output
+/// folder (`out/bifurcation` by default); the summary holds the points.
+pub fn bifurcation(
+    sim: &SimOptions,
+    request: &LineRequest,
+    metrics: &str,
+    watch: &mut dyn Watch,
+) -> Result<Staged<Value>> {
+    let setup = Setup::from_options(sim)?;
+    let metrics = check_metrics(metrics, &setup)?;
+    let (axis, options) = (&request.axis, &request.options);
+    check_name(&axis.param, "--param", &setup)?;
+    let grid = build_grid(axis.from, axis.to, axis.step, &GridOptions::DEFAULT)?;
     let seconds = seconds(&setup);
     let points: Vec<Vec<(String, f64)>> = grid
         .values()
-        .map(|v| vec![(args.param.clone(), v)])
+        .map(|v| vec![(axis.param.clone(), v)])
         .collect();
     check_values(&setup, &points, seconds, "--from/--to")?;
-    let shard = args.sweep.shard()?;
-    let mode = args.mode.mode();
-    let direction = args.direction.direction();
-    let parallelism = Parallelism::new(setup.threads).map_err(|e| bad_input(e.to_string()))?;
+    let shard = options.shard()?;
+    let (mode, direction) = (request.mode, request.direction);
     let sweep = Sweep::new(grid, direction, mode)
-        .with_parallelism(parallelism)
+        .with_parallelism(parallelism(setup.threads)?)
         .with_shard(shard)
         .map_err(|e| bad_input(e.to_string()))?;
     let settings = setup.point_settings(f64::INFINITY, false, 0.0, 0.0);
     let identity = json!({
         "command": "bifurcation",
-        "param": args.param,
+        "param": axis.param,
         "grid": {"from": grid.from(), "step": grid.step(), "count": grid.len()},
         "mode": mode,
         "direction": direction,
@@ -161,40 +166,35 @@ pub fn bifurcation(args: &BifurcationArgs, metric: &str) -> Result<()> {
         "window": window(&setup),
         "shard": shard.to_string(),
     });
-    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "bifurcation", &identity)?
-    else {
-        return Ok(());
+    let staging = match staged::open(
+        sim.out.as_deref(),
+        "bifurcation",
+        &identity,
+        options.resume,
+        sim.force,
+    )? {
+        staged::Opened::Staging(staging) => staging,
+        staged::Opened::AlreadyFinished(out) => return Ok(Staged::AlreadyFinished(out)),
     };
     let build = |p: &Params, extra: &[(String, f64)]| -> Result<AnyRoad, String> {
         setup.road.build_swept(p, extra, seconds)
     };
-    let task = RideTask {
-        base: setup.params,
-        seats: setup.seats,
-        names: vec![args.param.clone()],
-        metrics: metrics.clone(),
-        road: &build,
-        tyre_contact: setup.road.tyre_contact,
-        integrator: setup.integrator,
-        window: window(&setup),
-    };
-    let points_header: Vec<String> = ["index", "param", "status"]
-        .iter()
-        .map(|s| s.to_string())
-        .chain(metrics.iter().cloned())
-        .collect();
+    let task = ride_task(&setup, vec![axis.param.clone()], &metrics, &build);
     let files = [
-        FileSpec {
-            name: "bifurcation.csv",
-            header: vec!["param".into(), "metric".into(), "value".into()],
-        },
-        FileSpec {
-            name: "points.csv",
-            header: points_header,
-        },
+        file_spec("bifurcation.csv", names(&["param", "metric", "value"])),
+        file_spec(
+            "points.csv",
+            names(&["index", "param", "status"])
+                .into_iter()
+                .chain(metrics.iter().cloned()),
+        ),
     ];
-    let mut part = staging.part("sweep", &files, mode == SweepMode::Continuation)?;
-    let bar = Bar::new(sweep.total(), part.done(), setup.json);
+    let stage = Stage {
+        part: "sweep",
+        files: &files,
+        keep_state: mode == SweepMode::Continuation,
+        max_points: options.max_points,
+    };
     let format = |p: &Point, o: &RideOutcome| -> Vec<Rows> {
         let samples = match o {
             Some(values) => metrics
@@ -208,90 +208,51 @@ pub fn bifurcation(args: &BifurcationArgs, metric: &str) -> Result<()> {
         row.extend(metric_cells(o, metrics.len()));
         vec![samples, vec![row]]
     };
-    let control = part.control(args.sweep.max_points);
-    let report = {
-        let mut sink = PartSink::new(&mut part, &format);
-        sweep.run(
-            &task,
-            &[0.0; STATE_LEN],
-            &control,
-            &mut sink,
-            &mut |_, _| bar.inc(),
-        )
-    }
-    .map_err(|e| anyhow!("{e}"))?;
-    bar.finish();
-    if !report.is_finished() {
-        report_stopped(&staging, report.completed, report.total, setup.json);
-        return Ok(());
-    }
-    drop(part);
-    for file in &files {
-        staging.assemble(file.name, &file.header, &["sweep"])?;
-    }
-    let summary = write_bifurcation_summary(staging.path(), &identity)?;
-    let elapsed = staging.elapsed_s();
-    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
-    if setup.json {
-        print_json(&json!({"points": summary["points"], "out": out, "elapsed_s": elapsed}));
-    } else {
-        eprintln!(
-            "{} points of {} in {elapsed:.1} s; wrote {}",
-            report.total,
-            args.param,
-            out.display()
-        );
-    }
-    Ok(())
+    staged::run(
+        staging,
+        &sweep,
+        &task,
+        &stage,
+        &format,
+        watch,
+        |dir| write_bifurcation_summary(dir, &identity),
+        setup.manifest_info(&settings, &identity),
+    )
 }
 
-/// `map --metric`.
-pub fn map(args: &MapArgs, metric: &str) -> Result<()> {
-    let setup = args.sim.setup()?;
-    let metrics = check_metrics(metric, &setup)?;
-    check_name(&args.param, "--param", &setup)?;
-    check_name(&args.param2, "--param2", &setup)?;
-    if args.param == args.param2 {
-        return Err(bad_input(format!(
-            "--param2 {}: must differ from --param",
-            args.param2
-        )));
-    }
-    let options2 = GridOptions {
-        from: "--from2",
-        to: "--to2",
-        step: "--step2",
-    };
-    let rows = build_grid(args.from, args.to, args.step, &GridOptions::DEFAULT)?;
-    let cols = build_grid(args.from2, args.to2, args.step2, &options2)?;
-    let grid = Grid2::new(rows, cols, &GridOptions::DEFAULT, &options2)
-        .map_err(|e| bad_input(e.to_string()))?;
-    if grid.len() > MAX_SWEEP_POINTS {
-        return Err(bad_input(format!(
-            "the map would hold {} x {} cells, more than the limit of {MAX_SWEEP_POINTS}; increase --step or --step2",
-            rows.len(),
-            cols.len()
-        )));
-    }
+/// Runs the ride-metric map `request` of the comma-separated `metrics` into its output
+/// folder (`out/map` by default); the summary holds the first metric's range.
+pub fn map(
+    sim: &SimOptions,
+    request: &MapRequest,
+    metrics: &str,
+    watch: &mut dyn Watch,
+) -> Result<Staged<Value>> {
+    let setup = Setup::from_options(sim)?;
+    let metrics = check_metrics(metrics, &setup)?;
+    let (row_axis, col_axis, options) = (&request.rows, &request.cols, &request.options);
+    check_name(&row_axis.param, "--param", &setup)?;
+    check_name(&col_axis.param, "--param2", &setup)?;
+    check_distinct(row_axis, col_axis)?;
+    let grid = map_grid(row_axis, col_axis)?;
+    let (rows, cols) = (*grid.rows(), *grid.cols());
     let seconds = seconds(&setup);
     let points: Vec<Vec<(String, f64)>> = rows
         .values()
         .flat_map(|r| cols.values().map(move |c| (r, c)))
-        .map(|(r, c)| vec![(args.param.clone(), r), (args.param2.clone(), c)])
+        .map(|(r, c)| vec![(row_axis.param.clone(), r), (col_axis.param.clone(), c)])
         .collect();
     check_values(&setup, &points, seconds, "--from/--to/--from2/--to2")?;
-    let shard = args.sweep.shard()?;
-    let mode = args.mode.mode();
-    let direction = args.direction.direction();
-    let parallelism = Parallelism::new(setup.threads).map_err(|e| bad_input(e.to_string()))?;
+    let shard = options.shard()?;
+    let (mode, direction) = (request.mode, request.direction);
     let sweep = MapSweep::new(grid, direction, mode)
-        .with_parallelism(parallelism)
+        .with_parallelism(parallelism(setup.threads)?)
         .with_shard(shard);
     let settings = setup.point_settings(f64::INFINITY, false, 0.0, 0.0);
     let identity = json!({
         "command": "map",
-        "param": args.param,
-        "param2": args.param2,
+        "param": row_axis.param,
+        "param2": col_axis.param,
         "grid": {"from": rows.from(), "step": rows.step(), "count": rows.len()},
         "grid2": {"from": cols.from(), "step": cols.step(), "count": cols.len()},
         "mode": mode,
@@ -305,33 +266,37 @@ pub fn map(args: &MapArgs, metric: &str) -> Result<()> {
         "window": window(&setup),
         "shard": shard.to_string(),
     });
-    let Some(staging) = super::open_sweep(&args.sim, args.sweep.resume, "map", &identity)? else {
-        return Ok(());
+    let staging = match staged::open(
+        sim.out.as_deref(),
+        "map",
+        &identity,
+        options.resume,
+        sim.force,
+    )? {
+        staged::Opened::Staging(staging) => staging,
+        staged::Opened::AlreadyFinished(out) => return Ok(Staged::AlreadyFinished(out)),
     };
     let build = |p: &Params, extra: &[(String, f64)]| -> Result<AnyRoad, String> {
         setup.road.build_swept(p, extra, seconds)
     };
-    let task = RideTask {
-        base: setup.params,
-        seats: setup.seats,
-        names: vec![args.param.clone(), args.param2.clone()],
-        metrics: metrics.clone(),
-        road: &build,
-        tyre_contact: setup.road.tyre_contact,
-        integrator: setup.integrator,
-        window: window(&setup),
+    let task = ride_task(
+        &setup,
+        vec![row_axis.param.clone(), col_axis.param.clone()],
+        &metrics,
+        &build,
+    );
+    let files = [file_spec(
+        "map.csv",
+        names(&["row", "col", "param", "param2", "status"])
+            .into_iter()
+            .chain(metrics.iter().cloned()),
+    )];
+    let stage = Stage {
+        part: "map",
+        files: &files,
+        keep_state: mode == SweepMode::Continuation,
+        max_points: options.max_points,
     };
-    let header: Vec<String> = ["row", "col", "param", "param2", "status"]
-        .iter()
-        .map(|s| s.to_string())
-        .chain(metrics.iter().cloned())
-        .collect();
-    let files = [FileSpec {
-        name: "map.csv",
-        header,
-    }];
-    let mut part = staging.part("map", &files, mode == SweepMode::Continuation)?;
-    let bar = Bar::new(sweep.total(), part.done(), setup.json);
     let format = |c: &Cell, o: &RideOutcome| -> Vec<Rows> {
         let mut row = vec![
             Val::Num(c.row as f64),
@@ -343,40 +308,35 @@ pub fn map(args: &MapArgs, metric: &str) -> Result<()> {
         row.extend(metric_cells(o, metrics.len()));
         vec![vec![row]]
     };
-    let control = part.control(args.sweep.max_points);
-    let report = {
-        let mut sink = PartSink::new(&mut part, &format);
-        sweep.run(
-            &task,
-            &[0.0; STATE_LEN],
-            &control,
-            &mut sink,
-            &mut |_, _| bar.inc(),
-        )
+    staged::run(
+        staging,
+        &sweep,
+        &task,
+        &stage,
+        &format,
+        watch,
+        |dir| write_map_summary(dir, &identity),
+        setup.manifest_info(&settings, &identity),
+    )
+}
+
+/// The task computing `metrics` at every point, with `names` swept and roads from `build`.
+fn ride_task<'a>(
+    setup: &Setup,
+    names: Vec<String>,
+    metrics: &[String],
+    build: &'a RoadBuilder<'a>,
+) -> RideTask<'a> {
+    RideTask {
+        base: setup.params,
+        seats: setup.seats,
+        names,
+        metrics: metrics.to_vec(),
+        road: build,
+        tyre_contact: setup.road.tyre_contact,
+        integrator: setup.integrator,
+        window: window(setup),
     }
-    .map_err(|e| anyhow!("{e}"))?;
-    bar.finish();
-    if !report.is_finished() {
-        report_stopped(&staging, report.completed, report.total, setup.json);
-        return Ok(());
-    }
-    drop(part);
-    staging.assemble("map.csv", &files[0].header, &["map"])?;
-    let summary = write_map_summary(staging.path(), &identity)?;
-    let elapsed = staging.elapsed_s();
-    let out = staging.commit(setup.manifest_info(&settings, &identity))?;
-    if setup.json {
-        print_json(
-            &json!({"cells": report.total, "metric_range": summary["range"], "out": out, "elapsed_s": elapsed}),
-        );
-    } else {
-        eprintln!(
-            "{} cells in {elapsed:.1} s; wrote {}",
-            report.total,
-            out.display()
-        );
-    }
-    Ok(())
 }
 
 fn identity_metrics(identity: &Value) -> Vec<String> {
