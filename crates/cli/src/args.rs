@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use ridechaos::output::Output;
+use clap::{Args, Parser, Subcommand};
+use ridechaos::output::{Figure, FigureFormat, Output};
 pub use ridechaos::setup::Method;
 use ridechaos::setup::{Setup, SimOptions};
 use ridechaos::sweep::SweepOptions;
@@ -188,33 +188,21 @@ pub struct FigureArgs {
     pub no_figure: bool,
 }
 
-/// Figure file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum FigureFormat {
-    Png,
-    Svg,
-}
-
 impl FigureArgs {
+    /// The figure chosen.
+    pub fn figure(&self) -> Figure {
+        Figure((!self.no_figure).then_some(self.figure_format))
+    }
+
     /// Path of the figure `stem.png` (or `.svg`) in the staged folder, `None` with
     /// `--no-figure`.
     pub fn path(&self, output: &Output, stem: &str) -> Result<Option<PathBuf>> {
-        if self.no_figure {
-            return Ok(None);
-        }
-        let extension = match self.figure_format {
-            FigureFormat::Png => "png",
-            FigureFormat::Svg => "svg",
-        };
-        Ok(Some(output.file(&format!("{stem}.{extension}"))?))
+        self.figure().path(output, stem)
     }
 
     /// The figure's file name for manifests, `None` with `--no-figure`.
     pub fn name(&self, stem: &str) -> Option<String> {
-        (!self.no_figure).then(|| match self.figure_format {
-            FigureFormat::Png => format!("{stem}.png"),
-            FigureFormat::Svg => format!("{stem}.svg"),
-        })
+        self.figure().name(stem)
     }
 }
 

@@ -90,6 +90,7 @@
 pub mod continuation;
 pub mod error;
 pub mod limits;
+pub mod orbit;
 pub mod output;
 pub mod reproduce;
 pub mod road;

@@ -181,3 +181,36 @@ pub fn print_json(value: &impl serde::Serialize) {
     let text = serde_json::to_string_pretty(value).expect("JSON serialises");
     let _ = writeln!(std::io::stdout(), "{text}");
 }
+
+/// Figure file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum FigureFormat {
+    Png,
+    Svg,
+}
+
+/// The figure a command writes next to its data: its format, or none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Figure(pub Option<FigureFormat>);
+
+impl Figure {
+    fn file_name(&self, stem: &str) -> Option<String> {
+        self.0.map(|format| match format {
+            FigureFormat::Png => format!("{stem}.png"),
+            FigureFormat::Svg => format!("{stem}.svg"),
+        })
+    }
+
+    /// Path of the figure `stem.png` (or `.svg`) in the staged folder, `None` without one.
+    pub fn path(&self, output: &Output, stem: &str) -> Result<Option<PathBuf>> {
+        self.file_name(stem)
+            .map(|name| output.file(&name))
+            .transpose()
+    }
+
+    /// The figure's file name for manifests, `None` without one.
+    pub fn name(&self, stem: &str) -> Option<String> {
+        self.file_name(stem)
+    }
+}

@@ -1,21 +1,13 @@
 //! `ridechaos orbit`: a periodic orbit by Newton shooting, with its Floquet multipliers.
 
-use std::time::Instant;
-
 use anyhow::Result;
 use clap::Args;
-use ridechaos::output::Output;
-use ridechaos::system::{with_system, Analysis, Model};
-use ridechaos_core::integrate::integrate;
-use ridechaos_core::integrate::Stepper;
-use ridechaos_core::periodic::{find_periodic_orbit, PeriodicOrbit, ShootingSettings};
-use ridechaos_core::simulation::time_scale;
-use ridechaos_core::Linearized;
-use serde_json::{json, Map, Value};
+use ridechaos::orbit::{orbit, OrbitRequest};
+use ridechaos_core::periodic::PeriodicOrbit;
+use serde_json::{json, Value};
 
 use super::print_json;
 use crate::args::{SimArgs, SystemArgs};
-use crate::bad_input;
 
 /// Options of `orbit`.
 ///
@@ -47,120 +39,29 @@ pub struct OrbitArgs {
 }
 
 pub fn run(args: &OrbitArgs) -> Result<()> {
-    if args.period == 0 {
-        return Err(bad_input("--period must be at least 1"));
-    }
-    if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
-        return Err(bad_input("--tolerance must be a positive number"));
-    }
-    if args.max_iterations == 0 {
-        return Err(bad_input("--max-iterations must be at least 1"));
-    }
-    with_system(&args.sim.options(), args.system.system, Orbit(args))
-}
-
-struct Orbit<'a>(&'a OrbitArgs);
-
-impl Analysis for Orbit<'_> {
-    type Output = ();
-
-    fn run<S: Linearized<N>, const N: usize, const M: usize>(
-        self,
-        model: Model<S, N>,
-    ) -> Result<()> {
-        let args = self.0;
-        if model.system.forcing_period().is_none() {
-            return Err(bad_input(format!(
-                "--system {} is autonomous: orbit needs a forced system",
-                model.name.as_str()
-            )));
-        }
-        let started = Instant::now();
-        let output = match &args.sim.out {
-            Some(dir) => Some(Output::begin(Some(dir), "orbit")?),
-            None => None,
-        };
-        let period = time_scale(&model.system);
-        let window = model.window(0);
-        let mut stepper = model
-            .setup
-            .integrator
-            .stepper(0.0, model.y0, period, window.max_step);
-        let t_start = window.transient_periods as f64 * period;
-        let start = match integrate(&model.system, &mut stepper, t_start, &mut ()) {
-            Ok(_) => *Stepper::<S>::y(&stepper),
-            Err(e) => return Err(anyhow::anyhow!("the simulation to the start diverged: {e}")),
-        };
-        let settings = ShootingSettings {
-            integrator: model.setup.integrator,
-            max_step: window.max_step,
-            max_iterations: args.max_iterations,
-            tolerance: args.tolerance,
-            ..ShootingSettings::default()
-        };
-        let orbit = find_periodic_orbit(&model.system, start, args.period, &settings);
-        let mut summary = orbit_json(&orbit, &model.names);
+    let sim = args.sim.options();
+    let request = OrbitRequest {
+        period: args.period,
+        tolerance: args.tolerance,
+        max_iterations: args.max_iterations,
+    };
+    let run = orbit(&sim, args.system.system, request)?;
+    if sim.json {
+        let mut summary = run.summary;
         if let Value::Object(map) = &mut summary {
-            map.insert(
-                "start_transient_periods".into(),
-                json!(window.transient_periods),
-            );
-        }
-        let mut path = None;
-        if let Some(output) = output {
-            std::fs::write(
-                output.file("orbit.json")?,
-                serde_json::to_string_pretty(&summary)? + "\n",
-            )?;
-            path = Some(model.commit(
-                output,
-                json!({
-                    "command": "orbit",
-                    "period": args.period,
-                    "shooting": settings,
-                }),
-            )?);
-        }
-        if model.setup.json {
-            if let Value::Object(map) = &mut summary {
-                map.insert("elapsed_s".into(), json!(started.elapsed().as_secs_f64()));
-                if let Some(p) = &path {
-                    map.insert("out".into(), json!(p));
-                }
-            }
-            print_json(&summary);
-        } else {
-            print_summary(&orbit);
-            if let Some(p) = &path {
-                eprintln!("wrote {}", p.display());
+            map.insert("elapsed_s".into(), json!(run.elapsed_s));
+            if let Some(p) = &run.out {
+                map.insert("out".into(), json!(p));
             }
         }
-        Ok(())
+        print_json(&summary);
+    } else {
+        print_summary(&run.orbit);
+        if let Some(p) = &run.out {
+            eprintln!("wrote {}", p.display());
+        }
     }
-}
-
-/// The JSON summary of an orbit: the state by coordinate name, multipliers as
-/// `{re, im, abs}`.
-pub fn orbit_json(orbit: &PeriodicOrbit, names: &[String]) -> Value {
-    let mut state = Map::new();
-    for (name, v) in names.iter().zip(&orbit.state) {
-        state.insert(name.clone(), json!(v));
-    }
-    json!({
-        "converged": orbit.converged,
-        "failure": orbit.failure,
-        "period": orbit.period,
-        "requested_period": orbit.requested_period,
-        "residual": orbit.residual,
-        "iterations": orbit.iterations,
-        "forcing_period_s": orbit.forcing_period,
-        "state": state,
-        "multipliers": orbit.multipliers,
-        "max_abs_multiplier": orbit.max_abs_multiplier(),
-        "stable": orbit.stable,
-        "complex_pair_angle_turns": orbit.complex_pair_angle_turns,
-        "secondary_frequency_hz": orbit.secondary_frequency_hz,
-    })
+    Ok(())
 }
 
 fn print_summary(orbit: &PeriodicOrbit) {

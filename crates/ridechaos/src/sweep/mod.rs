@@ -18,6 +18,7 @@ use crate::bad_input;
 pub mod bifurcation;
 pub mod frequency_response;
 pub mod map;
+pub mod merge;
 pub mod ride;
 pub mod staged;
 
