@@ -489,7 +489,9 @@ impl Analysis for LyapunovTask {
 /// (`t`, seconds since the transient, and `running`, 1/s) and the block estimate of its
 /// convergence, as `ridechaos lyapunov --json`.
 #[pyfunction]
-#[pyo3(signature = (*, system="vehicle", renormalise_every=1, seed=1, seats=None,
+#[pyo3(signature = (*, system="vehicle",
+    renormalise_every=ridechaos::defaults::LYAPUNOV_RENORMALISE_EVERY,
+    seed=ridechaos::defaults::LYAPUNOV_SEED, seats=None,
     transient=None, periods=None, integrator=None, steps_per_period=None, rtol=None,
     atol=None, **params))]
 #[allow(clippy::too_many_arguments)]

@@ -122,3 +122,62 @@ fn a_config_without_periods_keeps_the_long_default_window() {
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["evidence"]["section_points"], 1001);
 }
+
+/// The help of `command`, its whitespace collapsed (clap wraps long lines).
+fn help_of(command: &str) -> String {
+    stdout(&[command, "--help"])
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+#[test]
+fn help_states_the_library_defaults() {
+    use ridechaos::defaults::*;
+    let simulate = help_of("simulate");
+    for stated in [
+        format!("RK4 steps per forcing period [default: {STEPS_PER_PERIOD}]"),
+        format!("DOP853 relative tolerance [default: {RTOL:e}]"),
+        format!("DOP853 absolute tolerance [default: {ATOL:e}]"),
+        format!("Forcing periods integrated and discarded [default: {TRANSIENT_PERIODS}]"),
+        format!(
+            "Forcing periods recorded [default: {KEPT_PERIODS}; {EXPONENT_PERIODS} for \
+             classify and lyapunov"
+        ),
+        format!("along the distance (m/s) [default: {ROAD_SPEED}]"),
+        format!("phases and frequencies [default: {ROAD_SEED}]"),
+        format!("count seconds too) [default: {ROAD_DURATION_S}]"),
+    ] {
+        assert!(
+            simulate.contains(&stated),
+            "simulate --help: no `{stated}` in {simulate}"
+        );
+    }
+    let orbit = help_of("orbit");
+    for stated in [
+        format!("in forcing periods [default: {ORBIT_PERIOD}]"),
+        format!("Newton has converged [default: {NEWTON_TOLERANCE}]"),
+        format!("Newton iterations allowed [default: {NEWTON_MAX_ITERATIONS}]"),
+    ] {
+        assert!(
+            orbit.contains(&stated),
+            "orbit --help: no `{stated}` in {orbit}"
+        );
+    }
+    let continuation = help_of("continuation");
+    let step = format!("[default: |B - A| / {CONTINUATION_STEPS_PER_RANGE}]");
+    assert!(
+        continuation.contains(&step),
+        "continuation --help: no `{step}`"
+    );
+    let lyapunov = help_of("lyapunov");
+    for stated in [
+        format!("Periods between renormalisations [default: {LYAPUNOV_RENORMALISE_EVERY}]"),
+        format!("initial tangent directions [default: {LYAPUNOV_SEED}]"),
+    ] {
+        assert!(
+            lyapunov.contains(&stated),
+            "lyapunov --help: no `{stated}` in {lyapunov}"
+        );
+    }
+}

@@ -187,7 +187,9 @@ pub fn run(
             args.from, args.to
         )));
     }
-    let step = args.step.unwrap_or((args.to - args.from).abs() / 360.0);
+    let step = args
+        .step
+        .unwrap_or((args.to - args.from).abs() / crate::defaults::CONTINUATION_STEPS_PER_RANGE);
     if !(step.is_finite() && step > 0.0) {
         return Err(bad_input("--step must be a positive number"));
     }

@@ -88,6 +88,7 @@
 //! ```
 
 pub mod continuation;
+pub mod defaults;
 pub mod error;
 pub mod limits;
 pub mod orbit;

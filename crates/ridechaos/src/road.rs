@@ -75,12 +75,10 @@ enum ProfileList {
     Many(Vec<String>),
 }
 
-/// Default speed (m/s), seed, and recorded seconds on roads along the distance.
-const DEFAULT_SPEED: f64 = 20.0;
-const DEFAULT_SEED: u64 = 1;
-const DEFAULT_DURATION: u64 = 20;
-/// Default RK4 steps per second on roads along the distance.
-pub const TRACK_STEPS_PER_SECOND: u32 = 1000;
+pub use crate::defaults::TRACK_STEPS_PER_SECOND;
+use crate::defaults::{
+    ROAD_DURATION_S as DEFAULT_DURATION, ROAD_SEED as DEFAULT_SEED, ROAD_SPEED as DEFAULT_SPEED,
+};
 
 /// One part of a road.
 #[derive(Debug, Clone, PartialEq)]

@@ -14,6 +14,7 @@ use ridechaos_core::sweep::PointSettings;
 use ridechaos_io::ManifestInfo;
 
 use crate::bad_input;
+use crate::defaults;
 use crate::limits::{check_window_counts, num, series_bytes, Work};
 use crate::road::{RoadOptions, RoadSetup, RoadTable, TRACK_STEPS_PER_SECOND};
 
@@ -168,12 +169,16 @@ impl Setup {
         let steps = args
             .steps_per_period
             .or(table.steps_per_period)
-            .unwrap_or(if along { TRACK_STEPS_PER_SECOND } else { 200 });
+            .unwrap_or(if along {
+                TRACK_STEPS_PER_SECOND
+            } else {
+                defaults::STEPS_PER_PERIOD
+            });
         if steps == 0 {
             return Err(bad_input("--steps-per-period must be at least 1"));
         }
-        let rtol = args.rtol.or(table.rtol).unwrap_or(1e-10);
-        let atol = args.atol.or(table.atol).unwrap_or(1e-12);
+        let rtol = args.rtol.or(table.rtol).unwrap_or(defaults::RTOL);
+        let atol = args.atol.or(table.atol).unwrap_or(defaults::ATOL);
         if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
             return Err(bad_input(format!(
                 "--rtol {}: must lie in [{MIN_RTOL:e}, 1) (below {MIN_RTOL:e} the rounding \
@@ -198,14 +203,17 @@ impl Setup {
             Some(n) => n,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
-        let transient = args
-            .transient
-            .or(table.transient)
-            .unwrap_or(if along { 0 } else { 300 });
+        let transient = args.transient.or(table.transient).unwrap_or(if along {
+            0
+        } else {
+            defaults::TRANSIENT_PERIODS
+        });
         let periods = if along {
             road.duration_or_default(args.periods.or(table.periods))
         } else {
-            args.periods.or(table.periods).unwrap_or(200)
+            args.periods
+                .or(table.periods)
+                .unwrap_or(defaults::KEPT_PERIODS)
         };
         check_window_counts(transient, periods)?;
         Ok(Setup {
@@ -274,7 +282,7 @@ impl Setup {
     pub fn steps_per_period(&self) -> u64 {
         match self.integrator {
             Integrator::Rk4 { steps_per_period } => steps_per_period as u64,
-            Integrator::Dop853 { .. } => 200,
+            Integrator::Dop853 { .. } => defaults::STEPS_PER_PERIOD as u64,
         }
     }
 

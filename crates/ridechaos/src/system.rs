@@ -15,6 +15,7 @@ use ridechaos_io::format_f64;
 use serde_json::{json, Map, Value};
 
 use crate::bad_input;
+use crate::defaults;
 use crate::output::Output;
 use crate::setup::{Setup, SimOptions};
 
@@ -103,7 +104,11 @@ impl SystemName {
     /// Default `(transient, kept periods, RK4 steps per period)` in units of the time scale.
     pub fn default_window(self) -> (u64, u64, u32) {
         match self {
-            SystemName::Vehicle => (300, 200, 200),
+            SystemName::Vehicle => (
+                defaults::TRANSIENT_PERIODS,
+                defaults::KEPT_PERIODS,
+                defaults::STEPS_PER_PERIOD,
+            ),
             SystemName::Lorenz | SystemName::Rossler => (100, 10_000, 100),
             SystemName::Duffing => (100, 500, 200),
             SystemName::DuffingHardening | SystemName::ForcedLinear => (100, 200, 200),
@@ -122,10 +127,7 @@ fn duffing_parameters(d: Duffing) -> Vec<(&'static str, f64)> {
     ]
 }
 
-/// Kept periods of the vehicle's exponent-based commands (`classify`, `lyapunov`) when
-/// neither `--periods` nor the `[integration]` table of `--config` gives them: the running
-/// exponent needs a long window to settle.
-pub const VEHICLE_EXPONENT_PERIODS: u64 = 1000;
+pub use crate::defaults::EXPONENT_PERIODS as VEHICLE_EXPONENT_PERIODS;
 
 /// `sim` with the vehicle's long default window for exponent-based commands.
 pub fn long_window(sim: &SimOptions, system: SystemName) -> SimOptions {

@@ -42,7 +42,7 @@ pub struct ContinuationArgs {
     #[arg(long, value_name = "S")]
     pub step: Option<f64>,
     /// Period K of the orbits, in forcing periods.
-    #[arg(long, value_name = "K", default_value_t = 1)]
+    #[arg(long, value_name = "K", default_value_t = ridechaos::defaults::ORBIT_PERIOD)]
     pub period: u64,
     /// Coordinate drawn in the figure [default: z_s].
     #[arg(long, value_name = "NAME")]

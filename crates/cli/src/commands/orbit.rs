@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use clap::Args;
+use ridechaos::defaults;
 use ridechaos::orbit::{orbit, OrbitRequest};
 use ridechaos_core::periodic::PeriodicOrbit;
 use serde_json::{json, Value};
@@ -28,13 +29,13 @@ pub struct OrbitArgs {
     #[command(flatten)]
     pub system: SystemArgs,
     /// Period K of the orbit sought, in forcing periods.
-    #[arg(long, value_name = "K", default_value_t = 1)]
+    #[arg(long, value_name = "K", default_value_t = defaults::ORBIT_PERIOD)]
     pub period: u64,
     /// Residual (state units) at which Newton has converged.
-    #[arg(long, value_name = "X", default_value_t = 1e-9)]
+    #[arg(long, value_name = "X", default_value_t = defaults::NEWTON_TOLERANCE)]
     pub tolerance: f64,
     /// Newton iterations allowed.
-    #[arg(long, value_name = "N", default_value_t = 40)]
+    #[arg(long, value_name = "N", default_value_t = defaults::NEWTON_MAX_ITERATIONS)]
     pub max_iterations: usize,
 }
 
