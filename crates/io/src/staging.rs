@@ -426,8 +426,9 @@ pub struct ManifestInfo {
     pub integrator: Value,
     /// The sweep's settings (its identity), stored under `extra.sweep`.
     pub sweep: Value,
-    /// The unit of a CSV column, by its name (see [`Manifest::columns`]).
-    pub column_unit: fn(&str) -> String,
+    /// The unit of a CSV column, by its name and the sweep's settings (see
+    /// [`Manifest::columns`]).
+    pub column_unit: fn(&str, &Value) -> String,
 }
 
 /// Write `manifest.json` into `dir`, listing every file there.
@@ -441,10 +442,11 @@ pub fn write_manifest(dir: &Path, info: ManifestInfo, elapsed_s: f64) -> Result<
         info.seats,
         info.integrator,
     );
+    let unit = |column: &str| (info.column_unit)(column, &info.sweep);
+    manifest.record_files(dir)?;
+    manifest.record_columns(dir, unit)?;
     manifest.extra = json!({"command": command, "sweep": info.sweep});
     manifest.timing.elapsed_s = elapsed_s;
-    manifest.record_files(dir)?;
-    manifest.record_columns(dir, info.column_unit)?;
     crate::write_atomic(dir.join(crate::MANIFEST_FILE), &manifest.to_json_bytes()?)?;
     Ok(())
 }

@@ -158,7 +158,8 @@ impl Output {
         manifest.timing.elapsed_s = self.elapsed_s();
         let dir = self.dir.take().expect("an output folder is committed once");
         manifest.record_files(dir.path())?;
-        manifest.record_columns(dir.path(), crate::units::column_unit)?;
+        let context = manifest.extra.clone();
+        manifest.record_columns(dir.path(), |c| crate::units::column_unit(c, &context))?;
         dir.write_manifest(&mut manifest)?;
         let path = dir.final_path().to_path_buf();
         let committed = dir.commit().map_err(|e| out_error(&path, &e))?;
