@@ -3,47 +3,16 @@
 
 use std::path::Path;
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").expect("binary built")
-}
+mod common;
 
-/// Run with `args`, expect success and a JSON object on stdout.
-fn json(args: &[&str]) -> Value {
-    let out = ridechaos().args(args).arg("--json").output().expect("runs");
-    assert!(
-        out.status.success(),
-        "ridechaos {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "stdout of {args:?} is not one JSON object ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
-}
+use common::{bad_input, json, ridechaos};
 
 fn number(v: &Value, key: &str) -> f64 {
     v[key]
         .as_f64()
         .unwrap_or_else(|| panic!("`{key}` is not a number in {v}"))
-}
-
-/// Assert exit 2, a message naming `option`, and no folder at `out` (when given).
-fn bad_input(args: &[&str], option: &str, out: Option<&Path>) {
-    let output = ridechaos().args(args).output().expect("runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-    assert!(
-        stderr.contains(option),
-        "{args:?}: `{stderr}` does not name {option}"
-    );
-    if let Some(out) = out {
-        assert!(!out.exists(), "{args:?} left {}", out.display());
-    }
 }
 
 /// The CSV header of `path`, split at commas.

@@ -6,17 +6,11 @@ use std::fs;
 use std::path::Path;
 use std::process::Output;
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").unwrap()
-}
+mod common;
 
-/// Runs `args` in `cwd` and returns the result.
-fn run_in(cwd: &Path, args: &[&str]) -> Output {
-    ridechaos().current_dir(cwd).args(args).output().unwrap()
-}
+use common::{ridechaos, run_in};
 
 /// Asserts exit code 2 with one `error:` line that contains every one of `needles`, and
 /// that no number in it has more than 12 digits in a row.
@@ -453,15 +447,11 @@ fn small_sweep(out: &str, extra: &[&str]) -> Vec<String> {
     args
 }
 
-fn run_args(cwd: &Path, args: &[String]) -> Output {
-    ridechaos().current_dir(cwd).args(args).output().unwrap()
-}
-
 #[test]
 fn a_second_writer_of_a_staging_folder_is_refused_with_the_holders_pid() {
     let tmp = tempfile::tempdir().unwrap();
     // A first run stopped after one point leaves its staging folder for --resume.
-    let out = run_args(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
+    let out = run_in(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
     assert!(
         out.status.success(),
         "{}",
@@ -474,12 +464,12 @@ fn a_second_writer_of_a_staging_folder_is_refused_with_the_holders_pid() {
     let lock = ridechaos_io::FolderLock::acquire(&staging).unwrap();
     let holder = format!("already being written by process {}", std::process::id());
     for extra in [&["--resume"][..], &[]] {
-        let out = run_args(tmp.path(), &small_sweep("run", extra));
+        let out = run_in(tmp.path(), &small_sweep("run", extra));
         assert_refused(&out, &[&holder]);
     }
     drop(lock);
     // Once the writer has ended, --resume finishes the run.
-    let out = run_args(tmp.path(), &small_sweep("run", &["--resume"]));
+    let out = run_in(tmp.path(), &small_sweep("run", &["--resume"]));
     assert!(
         out.status.success(),
         "{}",
@@ -500,10 +490,10 @@ fn a_second_writer_of_a_staging_folder_is_refused_with_the_holders_pid() {
 #[test]
 fn resume_of_a_finished_sweep_computes_nothing() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = run_args(tmp.path(), &small_sweep("run", &[]));
+    let out = run_in(tmp.path(), &small_sweep("run", &[]));
     assert!(out.status.success());
     let manifest = fs::read(tmp.path().join("run/manifest.json")).unwrap();
-    let out = run_args(tmp.path(), &small_sweep("run", &["--resume", "--json"]));
+    let out = run_in(tmp.path(), &small_sweep("run", &["--resume", "--json"]));
     assert!(
         out.status.success(),
         "{}",
@@ -516,7 +506,7 @@ fn resume_of_a_finished_sweep_computes_nothing() {
         fs::read(tmp.path().join("run/manifest.json")).unwrap(),
         manifest
     );
-    let out = run_args(tmp.path(), &small_sweep("run", &["--resume"]));
+    let out = run_in(tmp.path(), &small_sweep("run", &["--resume"]));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success() && stderr.contains("already holds this sweep"),
@@ -527,12 +517,12 @@ fn resume_of_a_finished_sweep_computes_nothing() {
 #[test]
 fn resume_with_other_settings_names_each_setting_and_both_values() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = run_args(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
+    let out = run_in(tmp.path(), &small_sweep("run", &["--max-points", "1"]));
     assert!(out.status.success());
     let mut args = small_sweep("run", &["--resume", "--set", "amp=0.03"]);
     let periods = args.iter().position(|a| a == "--periods").unwrap();
     args[periods + 1] = "3".into();
-    let stderr = assert_refused(&run_args(tmp.path(), &args), &["--resume"]);
+    let stderr = assert_refused(&run_in(tmp.path(), &args), &["--resume"]);
     assert!(
         stderr.contains("point.kept_periods: 2 in the unfinished run, 3 now"),
         "{stderr}"
@@ -545,11 +535,11 @@ fn sweeps_never_replace_a_folder_of_other_files_without_force() {
     let tmp = tempfile::tempdir().unwrap();
     fs::create_dir(tmp.path().join("data")).unwrap();
     fs::write(tmp.path().join("data/notes.txt"), b"mine").unwrap();
-    let out = run_args(tmp.path(), &small_sweep("data", &[]));
+    let out = run_in(tmp.path(), &small_sweep("data", &[]));
     assert_refused(&out, &["not a ridechaos output folder"]);
     assert_eq!(listing(&tmp.path().join("data")), vec!["notes.txt"]);
     assert_eq!(listing(tmp.path()), vec!["data"]);
-    let out = run_args(tmp.path(), &small_sweep("data", &["--force"]));
+    let out = run_in(tmp.path(), &small_sweep("data", &["--force"]));
     assert!(
         out.status.success(),
         "{}",

@@ -1,38 +1,10 @@
 //! `orbit`, `continuation` and the grounded `classify` verdicts from the command line.
 
-use std::path::Path;
-
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").expect("binary built")
-}
+mod common;
 
-/// Run with `args`, expect success and a JSON object on stdout.
-fn json(args: &[&str]) -> Value {
-    let out = ridechaos().args(args).arg("--json").output().expect("runs");
-    assert!(
-        out.status.success(),
-        "ridechaos {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON object on stdout")
-}
-
-/// Assert exit 2 and a message naming `what`, and no folder at `out` (when given).
-fn bad_input(args: &[&str], what: &str, out: Option<&Path>) {
-    let output = ridechaos().args(args).output().expect("runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-    assert!(
-        stderr.contains(what),
-        "{args:?}: `{stderr}` does not name {what}"
-    );
-    if let Some(out) = out {
-        assert!(!out.exists(), "{args:?} left {}", out.display());
-    }
-}
+use common::{bad_input, json};
 
 #[test]
 fn orbit_of_the_forced_linear_oscillator_has_the_analytic_multipliers() {

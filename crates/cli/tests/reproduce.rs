@@ -4,12 +4,11 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").expect("binary built")
-}
+mod common;
+
+use common::ridechaos;
 
 /// The output of `reproduce --quick --figure all`, computed once for every test.
 fn quick_run() -> &'static Path {

@@ -1,16 +1,10 @@
 //! `ridechaos ride` and the road and tyre options of the simulating commands.
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").unwrap()
-}
+mod common;
 
-fn json_of(cmd: &mut Command) -> Value {
-    let assert = cmd.assert().success();
-    serde_json::from_slice(&assert.get_output().stdout).unwrap()
-}
+use common::{json_of, ridechaos};
 
 #[test]
 fn ride_on_a_class_c_road_reports_every_seat_and_corner() {

@@ -1,11 +1,10 @@
 //! `ridechaos simulate` and `ridechaos params`: the contract of CLI.md.
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").unwrap()
-}
+mod common;
+
+use common::ridechaos;
 
 #[test]
 fn json_summary_has_the_final_state_of_every_coordinate_and_velocity() {

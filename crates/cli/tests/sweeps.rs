@@ -11,9 +11,9 @@ use assert_cmd::Command;
 use serde_json::Value;
 use tempfile::TempDir;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").expect("binary built")
-}
+mod common;
+
+use common::ridechaos;
 
 /// A periodic(1) bifurcation sweep over k_b, with extra arguments.
 fn k_b_sweep(out: &Path, extra: &[&str]) -> Command {

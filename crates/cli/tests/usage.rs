@@ -3,12 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").expect("binary built")
-}
+mod common;
+
+use common::ridechaos;
 
 fn stdout(args: &[&str]) -> String {
     let out = ridechaos().args(args).output().expect("runs");

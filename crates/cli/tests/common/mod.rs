@@ -1,0 +1,60 @@
+//! Helpers shared by the command-line tests: running the binary, reading its JSON summary,
+//! and checking a refusal.
+// Each test file uses the helpers it needs.
+#![allow(dead_code)]
+
+use std::ffi::OsStr;
+use std::path::Path;
+use std::process::Output;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+/// The `ridechaos` binary of this build.
+pub fn ridechaos() -> Command {
+    Command::cargo_bin("ridechaos").expect("binary built")
+}
+
+/// Runs `args` in `cwd` and returns the result.
+pub fn run_in<S: AsRef<OsStr>>(cwd: &Path, args: &[S]) -> Output {
+    ridechaos()
+        .current_dir(cwd)
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+/// Runs `cmd`, expects success and returns the JSON object on stdout.
+pub fn json_of(cmd: &mut Command) -> Value {
+    let out = cmd.output().expect("runs");
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "stdout of {cmd:?} is not one JSON object ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
+
+/// Runs with `args` and `--json`, expects success and returns the JSON object on stdout.
+pub fn json(args: &[&str]) -> Value {
+    json_of(ridechaos().args(args).arg("--json"))
+}
+
+/// Asserts exit code 2, a message naming `what`, and no folder at `out` (when given).
+pub fn bad_input(args: &[&str], what: &str, out: Option<&Path>) {
+    let output = ridechaos().args(args).output().expect("runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(
+        stderr.contains(what),
+        "{args:?}: `{stderr}` does not name {what}"
+    );
+    if let Some(out) = out {
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+    }
+}
