@@ -17,7 +17,7 @@ Bad input raises ``ValueError`` naming the parameter and the rule. Ctrl-C raises
 ``KeyboardInterrupt``. Results equal the ``ridechaos`` command line's to the last bit.
 """
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict
+from typing import Any, Dict, List, Optional, Sequence, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -168,7 +168,7 @@ class BifurcationResult(TypedDict):
 def bifurcation(
     *,
     param: str,
-    values: Tuple[float, float, float],
+    values: Sequence[float],
     coord: Sequence[str] = ("z_s",),
     mode: str = "continuation",
     direction: str = "up",
@@ -186,8 +186,9 @@ def bifurcation(
 ) -> BifurcationResult:
     """A bifurcation diagram of the vehicle over ``param``.
 
-    ``values = (from, to, step)`` is the grid ``from + i * step`` of ``ridechaos
-    bifurcation --from --to --step``. ``mode``: ``"continuation"`` (each point starts from
+    ``values``: any finite, ascending, evenly spaced array (``numpy.linspace``,
+    ``numpy.arange``), the grid ``values[0] + i * step`` of ``ridechaos bifurcation --from
+    --to --step``; any other array raises ``ValueError`` naming the rule it breaks. ``mode``: ``"continuation"`` (each point starts from
     the end state of the previous one, the paper's method) or ``"independent"`` (every point
     from the zero state, in parallel on ``threads`` workers); ``direction``: ``"up"`` or
     ``"down"``. Per point (in visiting order): ``param``, ``verdict``, ``period``,

@@ -22,13 +22,11 @@ use ridechaos::core::analysis::classify::{
 use ridechaos::core::analysis::lyapunov::{max_exponent, LyapunovSettings};
 use ridechaos::core::analysis::spectrum::{periodogram, welch, PeriodogramParams, WelchParams};
 use ridechaos::core::simulation::simulate as simulate_system;
-use ridechaos::core::sweep::{
-    Collect, GridOptions, Parallelism, Point, PointOutcome, RunControl, Sweep,
-};
+use ridechaos::core::sweep::{Collect, Parallelism, Point, PointOutcome, RunControl, Sweep};
 use ridechaos::core::Linearized;
 use ridechaos::models::vehicle::{Params, VehicleTask, STATE_LEN};
 use ridechaos::setup::{Method, SimOptions};
-use ridechaos::sweep::{build_grid, check_param, check_points, parse_coords};
+use ridechaos::sweep::{check_param, check_points, grid_of_values, parse_coords};
 use ridechaos::system::{long_window, with_system, Analysis, Model, Rate, SystemName};
 use serde_json::Value;
 
@@ -703,8 +701,9 @@ struct BifurcationResult {
     records: Vec<(Point, PointOutcome)>,
 }
 
-/// A bifurcation diagram over `param`: `values=(from, to, step)` gives the grid
-/// `from + i * step` as `ridechaos bifurcation --from --to --step`. Returns per point
+/// A bifurcation diagram over `param` at `values`: any finite, ascending, evenly spaced
+/// array (`numpy.linspace`, `numpy.arange`), the grid of `ridechaos bifurcation --from
+/// values[0] --to values[-1] --step (values[1] - values[0])`. Returns per point
 /// `param`, `verdict`, `period`, `mle_per_s`, `zero_one_k`, `distinct_points`, and
 /// `samples`: per coordinate the section samples as arrays `param` and `value` (the rows
 /// of `bifurcation.csv`).
@@ -716,7 +715,7 @@ struct BifurcationResult {
 fn bifurcation<'py>(
     py: Python<'py>,
     param: String,
-    values: (f64, f64, f64),
+    values: Vec<f64>,
     coord: Vec<String>,
     mode: &str,
     direction: &str,
@@ -779,9 +778,7 @@ fn bifurcation<'py>(
         check_param(&param, "--param")?;
         let vehicle = setup.vehicle()?;
         let coords = parse_coords(&coord, &vehicle)?;
-        let (from, to, step) = values;
-        let grid = build_grid(from, to, step, &GridOptions::DEFAULT)
-            .map_err(|e| ridechaos::bad_input(format!("values: {e}")))?;
+        let grid = grid_of_values(&values)?;
         check_points(
             &setup.params,
             grid.values().map(|v| vec![(param.as_str(), v)]),

@@ -158,7 +158,7 @@ def test_bifurcation_equals_the_command_line_csv(tmp_path):
         check=True,
         capture_output=True,
     )
-    b = rc.bifurcation(param="phase_fr", values=(0, 40, 10), coord=["z_s", "theta"],
+    b = rc.bifurcation(param="phase_fr", values=np.linspace(0, 40, 5), coord=["z_s", "theta"],
                        periods=60, transient=50)
     points = read_csv(out / "points.csv")
     assert [float(p["param"]) for p in points] == list(b["param"])
@@ -174,10 +174,23 @@ def test_bifurcation_equals_the_command_line_csv(tmp_path):
 
 
 def test_bifurcation_independent_down_visits_every_value():
-    b = rc.bifurcation(param="phase_fr", values=(0, 20, 10), mode="independent",
+    b = rc.bifurcation(param="phase_fr", values=[0, 10, 20], mode="independent",
                        direction="down", periods=20, transient=20, threads=2)
     assert list(b["param"]) == [20.0, 10.0, 0.0]
     assert len(b["verdict"]) == 3
+
+
+def test_bifurcation_takes_any_evenly_spaced_array():
+    # numpy.arange with a float step, numpy.linspace and a plain list give the same grid.
+    kwargs = dict(param="phase_fr", mode="independent", periods=20, transient=20)
+    by_arange = rc.bifurcation(values=np.arange(0.0, 25.0, 12.5), **kwargs)
+    by_linspace = rc.bifurcation(values=np.linspace(0.0, 12.5, 2), **kwargs)
+    by_list = rc.bifurcation(values=[0.0, 12.5], **kwargs)
+    assert list(by_arange["param"]) == [0.0, 12.5]
+    assert list(by_linspace["param"]) == [0.0, 12.5]
+    assert by_list["verdict"] == by_arange["verdict"]
+    single = rc.bifurcation(values=[66.0], **kwargs)
+    assert list(single["param"]) == [66.0]
 
 
 # ----------------------------------------------------------------------- bad input
@@ -194,10 +207,14 @@ def test_bifurcation_independent_down_visits_every_value():
         (lambda: rc.simulate(integrator="euler"), ["integrator"]),
         (lambda: rc.classify(system="pendulum"), ["system"]),
         (lambda: rc.classify(coord="nope"), ["coord", "nope"]),
-        (lambda: rc.bifurcation(param="nope", values=(0, 1, 1)), ["param", "nope"]),
-        (lambda: rc.bifurcation(param="phase_fr", values=(0, 10, -1)), ["values"]),
-        (lambda: rc.bifurcation(param="m_s", values=(-100, 100, 100)), ["m_s"]),
-        (lambda: rc.bifurcation(param="phase_fr", values=(0, 1, 1), mode="x"), ["mode"]),
+        (lambda: rc.bifurcation(param="nope", values=[0, 1]), ["param", "nope"]),
+        (lambda: rc.bifurcation(param="phase_fr", values=[]), ["values", "at least one"]),
+        (lambda: rc.bifurcation(param="phase_fr", values=[0, 10, 5]), ["values", "ascending"]),
+        (lambda: rc.bifurcation(param="phase_fr", values=np.array([0.0, 1.0, 3.0])),
+         ["values", "evenly spaced"]),
+        (lambda: rc.bifurcation(param="phase_fr", values=[0, math.nan]), ["values", "finite"]),
+        (lambda: rc.bifurcation(param="m_s", values=[-100, 0, 100]), ["m_s"]),
+        (lambda: rc.bifurcation(param="phase_fr", values=[0, 1], mode="x"), ["mode"]),
     ],
 )
 def test_bad_input_raises_value_error_naming_the_parameter(call, words):

@@ -8,6 +8,7 @@ use std::path::Path;
 use anyhow::Result;
 use ridechaos_core::sweep::{
     Direction, Grid, GridOptions, Parallelism, PointOutcome, Shard, ShardError, SweepMode,
+    END_POINT_TOLERANCE,
 };
 use ridechaos_io::{format_f64, read_csv, CsvTable, FileSpec, Val};
 use ridechaos_models::vehicle::{Coord, Params, Vehicle};
@@ -261,6 +262,60 @@ pub fn build_grid(from: f64, to: f64, step: f64, options: &GridOptions) -> Resul
     Ok(grid)
 }
 
+/// The grid options naming an array of values (the Python bindings' `values`).
+const VALUES_GRID: GridOptions = GridOptions {
+    from: "values[0]",
+    to: "values[-1]",
+    step: "the spacing of values",
+};
+
+/// The grid whose points are `values`: finite, ascending and evenly spaced, that is
+/// `values[i] = values[0] + i * step` with `step = (values[n-1] - values[0]) / (n - 1)`,
+/// each within [`END_POINT_TOLERANCE`] of a step (plus the rounding of the values
+/// themselves). The grid's points are `values[0] + i * step`. Errors name the rule broken.
+pub fn grid_of_values(values: &[f64]) -> Result<Grid> {
+    let Some((&first, &last)) = values.first().zip(values.last()) else {
+        return Err(bad_input("values: give at least one value"));
+    };
+    for (i, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(bad_input(format!(
+                "values[{i}] = {v}: the values must be finite"
+            )));
+        }
+        if i > 0 && v <= values[i - 1] {
+            return Err(bad_input(format!(
+                "values[{i}] = {} is not above values[{}] = {}: the values must be \
+                 ascending",
+                format_f64(v),
+                i - 1,
+                format_f64(values[i - 1])
+            )));
+        }
+    }
+    let intervals = values.len().saturating_sub(1);
+    let step = if intervals == 0 {
+        1.0
+    } else {
+        (last - first) / intervals as f64
+    };
+    for (i, &v) in values.iter().enumerate() {
+        let expected = first + i as f64 * step;
+        let slack = END_POINT_TOLERANCE * step + 4.0 * f64::EPSILON * v.abs().max(expected.abs());
+        if (v - expected).abs() > slack {
+            return Err(bad_input(format!(
+                "values[{i}] = {} is not values[0] + {i} * {}: the values must be evenly \
+                 spaced",
+                format_f64(v),
+                format_f64(step)
+            )));
+        }
+    }
+    let grid = build_grid(first, last, step, &VALUES_GRID)?;
+    debug_assert_eq!(grid.len(), values.len());
+    Ok(grid)
+}
+
 /// Check every parameter set a sweep will visit; `values` yields `(name, value)` lists.
 pub fn check_points<'a>(
     base: &Params,
@@ -322,4 +377,37 @@ pub fn identity_coords(identity: &Value) -> Vec<String> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(values: &[f64]) -> String {
+        format!("{:#}", grid_of_values(values).expect_err("refused"))
+    }
+
+    #[test]
+    fn evenly_spaced_ascending_values_give_their_grid() {
+        // numpy.linspace(0, 1, 11): steps of 0.1 up to rounding.
+        let values: Vec<f64> = (0..=10).map(|i| i as f64 / 10.0).collect();
+        let grid = grid_of_values(&values).unwrap();
+        assert_eq!(grid.len(), 11);
+        for (i, &v) in values.iter().enumerate() {
+            assert!((grid.value(i) - v).abs() <= 1e-15, "{i}");
+        }
+        let one = grid_of_values(&[66.0]).unwrap();
+        assert_eq!((one.len(), one.value(0)), (1, 66.0));
+    }
+
+    #[test]
+    fn other_arrays_are_refused_naming_the_rule() {
+        assert!(refusal(&[]).contains("at least one value"));
+        assert!(refusal(&[0.0, f64::NAN]).contains("must be finite"));
+        assert!(refusal(&[0.0, 2.0, 1.0]).contains("must be ascending"));
+        assert!(refusal(&[0.0, 0.0]).contains("must be ascending"));
+        assert!(refusal(&[0.0, 1.0, 3.0]).contains("must be evenly spaced"));
+        // A step off by 1e-6 of itself is not rounding.
+        assert!(refusal(&[0.0, 1.0, 2.000_001]).contains("must be evenly spaced"));
+    }
 }
