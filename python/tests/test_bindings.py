@@ -253,7 +253,7 @@ def test_ctrl_c_interrupts_a_long_sweep():
     started = time.time()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        rc.bifurcation(param="phase_fr", values=(0, 360, 0.5), mode="independent",
+        rc.bifurcation(param="phase_fr", values=np.arange(0, 360, 0.5), mode="independent",
                        periods=200, transient=300)
     # 721 points take minutes; the interruption ends the call within a few points.
     assert time.time() - started < 20
