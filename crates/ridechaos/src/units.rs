@@ -124,6 +124,7 @@ pub fn column_unit(name: &str, context: &Value) -> String {
     let unit = match name {
         "t" | "lag_s" => "s",
         "freq_hz" => "Hz",
+        _ if name.starts_with("longest_flight_s_") => "s",
         _ if name.ends_with("_per_s") => "1/s",
         _ if name.ends_with("_hz") => "Hz",
         _ if name.ends_with("_db") => "dB",

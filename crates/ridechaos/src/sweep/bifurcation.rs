@@ -20,7 +20,7 @@ use serde_json::{json, Value};
 use super::staged::{self, Stage, Staged, Watch};
 use super::{
     build_grid, check_param, check_points, file_spec, forcing_periods, identity_coords, names,
-    parallelism, param_label, parse_coords, period_val, LineRequest,
+    parallelism, param_label, parse_coords, period_val, ExtraColumns, LineRequest,
 };
 use crate::limits::check_sweep_work;
 use crate::setup::{Setup, SimOptions};
@@ -109,9 +109,10 @@ pub fn run(
         vehicle.dof(),
     )
     .with_tyre_contact(setup.road.tyre_contact);
+    let extra = ExtraColumns::of(&task);
     let files = [
         file_spec("bifurcation.csv", names(&SAMPLES_HEADER)),
-        file_spec("points.csv", names(&POINTS_HEADER)),
+        file_spec("points.csv", extra.header(&POINTS_HEADER)),
     ];
     let stage = Stage {
         part: "sweep",
@@ -119,7 +120,7 @@ pub fn run(
         keep_state: mode == SweepMode::Continuation,
         max_points: options.max_points,
     };
-    let format = |p: &Point, o: &PointOutcome| point_rows(p, o, &coords);
+    let format = |p: &Point, o: &PointOutcome| point_rows(p, o, &coords, &extra);
     let dof = vehicle.dof();
     staged::run(
         staging,
@@ -138,8 +139,8 @@ pub fn run(
     )
 }
 
-/// The rows of one point: its samples, then its verdict.
-fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
+/// The rows of one point: its samples, then its verdict (with the task's extra columns).
+fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord], extra: &ExtraColumns) -> Vec<Rows> {
     let samples = coords
         .iter()
         .zip(&o.section)
@@ -149,7 +150,7 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
                 .map(|&v| vec![Val::Num(p.value), Val::Text(c.name.clone()), Val::Num(v)])
         })
         .collect();
-    let verdict = vec![vec![
+    let mut verdict = vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
         Val::Text(o.verdict_name().to_string()),
@@ -157,8 +158,9 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord]) -> Vec<Rows> {
         Val::opt(o.mle_per_s),
         Val::opt(o.zero_one_k),
         Val::opt(o.distinct_points.map(|n| n as f64)),
-    ]];
-    vec![samples, verdict]
+    ];
+    extra.push_cells(&mut verdict, o);
+    vec![samples, vec![verdict]]
 }
 
 /// The summary of a finished sweep in `dir` (figure drawn): the ride metrics' or the

@@ -20,7 +20,7 @@ use super::staged::{self, Stage, Staged, Watch};
 use super::{
     check_distinct, check_param, check_points, file_spec, forcing_periods, identity_coords,
     map_grid, optional_column, parallelism, param_label, parse_coords, period_val, read_table,
-    MapRequest,
+    ExtraColumns, MapRequest,
 };
 use crate::limits::check_sweep_work;
 use crate::setup::{Setup, SimOptions};
@@ -28,14 +28,16 @@ use crate::setup::{Setup, SimOptions};
 /// Columns of `map.csv` before the amplitudes.
 const LEADING: [&str; 6] = ["row", "col", "param", "param2", "verdict", "period"];
 
-/// The header of `map.csv` for `coords`.
-pub fn map_header(coords: &[String]) -> Vec<String> {
-    LEADING
+/// The header of `map.csv` for `coords`, then the task's extra columns.
+pub fn map_header(coords: &[String], extra: &ExtraColumns) -> Vec<String> {
+    let amplitudes: Vec<String> = coords.iter().map(|c| format!("amplitude_{c}")).collect();
+    let leading: Vec<&str> = LEADING
         .iter()
-        .map(|s| s.to_string())
-        .chain(coords.iter().map(|c| format!("amplitude_{c}")))
-        .chain(std::iter::once("mle_per_s".to_string()))
-        .collect()
+        .copied()
+        .chain(amplitudes.iter().map(String::as_str))
+        .chain(std::iter::once("mle_per_s"))
+        .collect();
+    extra.header(&leading)
 }
 
 /// Runs the verdict map `request` into its output folder (`out/map` by default); the
@@ -112,7 +114,8 @@ pub fn run(sim: &SimOptions, request: &MapRequest, watch: &mut dyn Watch) -> Res
         vehicle.dof(),
     )
     .with_tyre_contact(setup.road.tyre_contact);
-    let files = [file_spec("map.csv", map_header(&names))];
+    let extra = ExtraColumns::of(&task);
+    let files = [file_spec("map.csv", map_header(&names, &extra))];
     let stage = Stage {
         part: "map",
         files: &files,
@@ -124,15 +127,15 @@ pub fn run(sim: &SimOptions, request: &MapRequest, watch: &mut dyn Watch) -> Res
         &sweep,
         &task,
         &stage,
-        &cell_rows,
+        &|c: &Cell, o: &PointOutcome| cell_rows(c, o, &extra),
         watch,
         |dir| write_summary(dir, &identity),
         setup.manifest_info(&settings, &identity),
     )
 }
 
-/// The row of one cell.
-fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
+/// The row of one cell (with the task's extra columns).
+fn cell_rows(c: &Cell, o: &PointOutcome, extra: &ExtraColumns) -> Vec<Rows> {
     let mut row = vec![
         Val::Num(c.row as f64),
         Val::Num(c.col as f64),
@@ -143,6 +146,7 @@ fn cell_rows(c: &Cell, o: &PointOutcome) -> Vec<Rows> {
     ];
     row.extend(o.amplitude.iter().map(|&a| Val::finite(a)));
     row.push(Val::opt(o.mle_per_s));
+    extra.push_cells(&mut row, o);
     vec![vec![row]]
 }
 
