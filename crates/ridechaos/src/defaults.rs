@@ -48,7 +48,7 @@ mod tests {
     #[test]
     fn newton_defaults_are_the_shooting_solvers() {
         let shooting = ShootingSettings::default();
-        assert_eq!(shooting.tolerance, NEWTON_TOLERANCE);
+        assert_eq!(shooting.tolerance.to_bits(), NEWTON_TOLERANCE.to_bits());
         assert_eq!(shooting.max_iterations, NEWTON_MAX_ITERATIONS);
     }
 }

@@ -428,7 +428,7 @@ mod tests {
             assert!((grid.value(i) - v).abs() <= 1e-15, "{i}");
         }
         let one = grid_of_values(&[66.0]).unwrap();
-        assert_eq!((one.len(), one.value(0)), (1, 66.0));
+        assert_eq!((one.len(), one.value(0).to_bits()), (1, 66.0_f64.to_bits()));
     }
 
     #[test]
