@@ -133,6 +133,34 @@ impl Watch for BarWatch {
     }
 }
 
+/// A [`Progress`] bar of the forcing periods a simulation has integrated.
+pub struct PeriodsWatch {
+    json: bool,
+    bar: Progress,
+}
+
+impl PeriodsWatch {
+    /// Nothing shown yet; with `json` nothing ever is.
+    pub fn new(json: bool) -> PeriodsWatch {
+        PeriodsWatch {
+            json,
+            bar: Progress(None),
+        }
+    }
+}
+
+impl Watch for PeriodsWatch {
+    fn start(&mut self, total: usize, done: usize) {
+        self.bar = Progress::bar(total as u64, done as u64, "periods", self.json);
+    }
+    fn reached(&mut self, done: usize) {
+        self.bar.set(done as u64);
+    }
+    fn finish(&mut self) {
+        self.bar.finish();
+    }
+}
+
 /// Tell the user (stderr, or JSON on stdout) that the run stopped before the end.
 pub fn report_stopped(staging: &Staging, completed: usize, total: usize, json: bool) {
     let path = staging.path().display().to_string();

@@ -12,7 +12,8 @@ use ridechaos_core::sweep::{Cell, MapSweep, Point, PointTask, RunControl, Sweep,
 use ridechaos_io::{FileSpec, ManifestInfo, PartSink, Replace, Rows, Staging};
 use serde_json::Value;
 
-/// Told how a run advances, so that a caller can show progress (the library draws nothing).
+/// Told how a run advances, so that a caller can show progress (the library draws nothing);
+/// also told by [`crate::simulate::run`] the periods integrated.
 pub trait Watch {
     /// The run starts: `total` points, of which `done` were recorded by an earlier run.
     fn start(&mut self, total: usize, done: usize) {
@@ -20,6 +21,11 @@ pub trait Watch {
     }
     /// One more point is recorded.
     fn point_done(&mut self) {}
+    /// `done` units of the total are done (a run counted in other units than points, e.g.
+    /// the forcing periods of a simulation).
+    fn reached(&mut self, done: usize) {
+        let _ = done;
+    }
     /// The run ended (finished or stopped).
     fn finish(&mut self) {}
 }
