@@ -34,7 +34,7 @@ pub struct SimulateRequest {
 
 /// A finished simulation.
 pub struct SimulateRun {
-    /// The JSON summary: end time, final state, contact statistics, folder, seconds taken.
+    /// The JSON summary: end time, final state, tyre law and contact statistics.
     pub summary: Value,
     /// End time (s).
     pub t_end: f64,
@@ -44,6 +44,8 @@ pub struct SimulateRun {
     pub contact: ContactStats,
     /// The folder written.
     pub out: PathBuf,
+    /// Seconds taken.
+    pub elapsed_s: f64,
 }
 
 /// Most samples kept for the figure: longer series are thinned to the lowest and highest
@@ -195,13 +197,12 @@ pub fn run(sim: &SimOptions, args: &SimulateRequest, watch: &mut dyn Watch) -> R
             "final_state": final_state,
             "tyre_contact": setup.road.tyre_contact,
             "contact": contact,
-            "out": path,
-            "elapsed_s": elapsed,
         }),
         t_end: trajectory.t_end,
         dof: vehicle.dof(),
         contact,
         out: path,
+        elapsed_s: elapsed,
     })
 }
 

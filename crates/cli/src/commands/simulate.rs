@@ -3,6 +3,7 @@
 use anyhow::Result;
 use clap::Args;
 use ridechaos::simulate::SimulateRequest;
+use serde_json::json;
 
 use super::print_json;
 use crate::args::{FigureArgs, SimArgs};
@@ -41,7 +42,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut watch = PeriodsWatch::new(args.sim.json);
     let run = ridechaos::simulate::run(&args.sim.options(), &request, &mut watch)?;
     if args.sim.json {
-        print_json(&run.summary);
+        let mut summary = run.summary;
+        summary["out"] = json!(run.out);
+        summary["elapsed_s"] = json!(run.elapsed_s);
+        print_json(&summary);
     } else {
         eprintln!(
             "simulated {} s ({} DOF); wrote {}",
