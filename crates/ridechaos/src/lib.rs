@@ -88,12 +88,16 @@
 //! ```
 
 pub mod continuation;
+pub mod defaults;
 pub mod error;
 pub mod limits;
+pub mod orbit;
 pub mod output;
 pub mod reproduce;
+pub mod ride;
 pub mod road;
 pub mod setup;
+pub mod simulate;
 pub mod sweep;
 pub mod system;
 pub mod units;

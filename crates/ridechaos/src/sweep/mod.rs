@@ -6,8 +6,11 @@ use std::fs;
 use std::path::Path;
 
 use anyhow::Result;
-use ridechaos_core::sweep::{Grid, GridOptions, PointOutcome};
-use ridechaos_io::{format_f64, read_csv, CsvTable, Val};
+use ridechaos_core::sweep::{
+    Direction, Grid, GridOptions, Parallelism, PointOutcome, Shard, ShardError, SweepMode,
+    END_POINT_TOLERANCE,
+};
+use ridechaos_io::{format_f64, read_csv, CsvTable, FileSpec, Val};
 use ridechaos_models::vehicle::{Coord, Params, Vehicle, VehicleTask};
 use serde_json::Value;
 
@@ -16,6 +19,157 @@ use crate::bad_input;
 pub mod bifurcation;
 pub mod frequency_response;
 pub mod map;
+pub mod merge;
+pub mod ride;
+pub mod staged;
+
+/// The options every sweep command takes besides its grid.
+#[derive(Debug, Clone, Default)]
+pub struct SweepOptions {
+    /// Coordinates to record (verdict sweeps).
+    pub coord: Vec<String>,
+    /// Also compute the maximal Lyapunov exponent at every point.
+    pub lyapunov: bool,
+    /// Largest integration step (s); `None` for the command's default.
+    pub max_step: Option<f64>,
+    /// Continue the unfinished run from its staging folder.
+    pub resume: bool,
+    /// Compute only part `i/n` of the visiting order.
+    pub shard: Option<String>,
+    /// Stop after computing this many points.
+    pub max_points: Option<usize>,
+}
+
+impl SweepOptions {
+    /// `coord` must name at least one coordinate (verdict sweeps).
+    pub fn require_coords(&self) -> Result<()> {
+        if self.coord.is_empty() {
+            return Err(bad_input(
+                "--coord NAME[,NAME...] is required: the coordinates whose section is recorded (or give --metric for a ride-metric sweep)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The shard, validated.
+    pub fn shard(&self) -> Result<Shard> {
+        match &self.shard {
+            None => Ok(Shard::WHOLE),
+            Some(text) => text
+                .parse()
+                .map_err(|e: ShardError| bad_input(e.to_string())),
+        }
+    }
+
+    /// The largest step (s), validated; `default` when not given.
+    pub fn max_step(&self, default: f64) -> Result<f64> {
+        match self.max_step {
+            None => Ok(default),
+            Some(h) if h.is_finite() && h > 0.0 => Ok(h),
+            Some(h) => Err(bad_input(format!(
+                "--max-step {h}: must be a positive number of seconds"
+            ))),
+        }
+    }
+}
+
+/// One swept parameter: `param` from `from` to `to` by `step`.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    pub param: String,
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+/// A one-parameter sweep (`bifurcation`).
+#[derive(Debug, Clone)]
+pub struct LineRequest {
+    pub axis: Axis,
+    pub mode: SweepMode,
+    pub direction: Direction,
+    pub options: SweepOptions,
+}
+
+/// A two-parameter sweep (`map`): rows step `rows`, columns `cols`.
+#[derive(Debug, Clone)]
+pub struct MapRequest {
+    pub rows: Axis,
+    pub cols: Axis,
+    pub mode: SweepMode,
+    /// The order of the columns within a row.
+    pub direction: Direction,
+    pub options: SweepOptions,
+}
+
+/// The options naming the column grid of a map.
+pub const COLUMN_GRID: GridOptions = GridOptions {
+    from: "--from2",
+    to: "--to2",
+    step: "--step2",
+};
+
+/// The worker threads, validated.
+pub fn parallelism(threads: usize) -> Result<Parallelism> {
+    Parallelism::new(threads).map_err(|e| bad_input(e.to_string()))
+}
+
+/// The forcing period (s) with each assignment of `values` set on `base` (for estimates: the
+/// extremes of a grid).
+pub fn forcing_periods(base: &Params, values: &[(&str, f64)]) -> Vec<f64> {
+    values
+        .iter()
+        .map(|&(name, value)| {
+            let mut p = *base;
+            match p.set(name, value) {
+                Ok(()) => 1.0 / p.freq,
+                Err(_) => 1.0 / base.freq,
+            }
+        })
+        .collect()
+}
+
+/// A CSV file's specification from its name and column names.
+pub fn file_spec(name: &'static str, columns: impl IntoIterator<Item = String>) -> FileSpec {
+    FileSpec {
+        name,
+        header: columns.into_iter().collect(),
+    }
+}
+
+/// Column names as owned strings.
+pub fn names(columns: &[&str]) -> Vec<String> {
+    columns.iter().map(|s| s.to_string()).collect()
+}
+
+/// A map's two parameters must differ.
+pub fn check_distinct(rows: &Axis, cols: &Axis) -> Result<()> {
+    if rows.param == cols.param {
+        return Err(bad_input(format!(
+            "--param2 {}: must differ from --param",
+            cols.param
+        )));
+    }
+    Ok(())
+}
+
+/// The grid of a map's rows and columns, within [`MAX_SWEEP_POINTS`] cells.
+pub fn map_grid(rows: &Axis, cols: &Axis) -> Result<ridechaos_core::sweep::Grid2> {
+    let row_grid = build_grid(rows.from, rows.to, rows.step, &GridOptions::DEFAULT)?;
+    let col_grid = build_grid(cols.from, cols.to, cols.step, &COLUMN_GRID)?;
+    let grid =
+        ridechaos_core::sweep::Grid2::new(row_grid, col_grid, &GridOptions::DEFAULT, &COLUMN_GRID)
+            .map_err(|e| bad_input(e.to_string()))?;
+    if grid.len() > MAX_SWEEP_POINTS {
+        return Err(bad_input(format!(
+            "the map would hold {} x {} cells, more than the limit of {MAX_SWEEP_POINTS}; \
+             increase --step or --step2",
+            row_grid.len(),
+            col_grid.len()
+        )));
+    }
+    Ok(grid)
+}
 
 /// The most points a 1-D sweep, or cells a map, may hold.
 pub const MAX_SWEEP_POINTS: usize = 1_000_000;
@@ -105,6 +259,60 @@ pub fn build_grid(from: f64, to: f64, step: f64, options: &GridOptions) -> Resul
             grid.last()
         )));
     }
+    Ok(grid)
+}
+
+/// The grid options naming an array of values (the Python bindings' `values`).
+const VALUES_GRID: GridOptions = GridOptions {
+    from: "values[0]",
+    to: "values[-1]",
+    step: "the spacing of values",
+};
+
+/// The grid whose points are `values`: finite, ascending and evenly spaced, that is
+/// `values[i] = values[0] + i * step` with `step = (values[n-1] - values[0]) / (n - 1)`,
+/// each within [`END_POINT_TOLERANCE`] of a step (plus the rounding of the values
+/// themselves). The grid's points are `values[0] + i * step`. Errors name the rule broken.
+pub fn grid_of_values(values: &[f64]) -> Result<Grid> {
+    let Some((&first, &last)) = values.first().zip(values.last()) else {
+        return Err(bad_input("values: give at least one value"));
+    };
+    for (i, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(bad_input(format!(
+                "values[{i}] = {v}: the values must be finite"
+            )));
+        }
+        if i > 0 && v <= values[i - 1] {
+            return Err(bad_input(format!(
+                "values[{i}] = {} is not above values[{}] = {}: the values must be \
+                 ascending",
+                format_f64(v),
+                i - 1,
+                format_f64(values[i - 1])
+            )));
+        }
+    }
+    let intervals = values.len().saturating_sub(1);
+    let step = if intervals == 0 {
+        1.0
+    } else {
+        (last - first) / intervals as f64
+    };
+    for (i, &v) in values.iter().enumerate() {
+        let expected = first + i as f64 * step;
+        let slack = END_POINT_TOLERANCE * step + 4.0 * f64::EPSILON * v.abs().max(expected.abs());
+        if (v - expected).abs() > slack {
+            return Err(bad_input(format!(
+                "values[{i}] = {} is not values[0] + {i} * {}: the values must be evenly \
+                 spaced",
+                format_f64(v),
+                format_f64(step)
+            )));
+        }
+    }
+    let grid = build_grid(first, last, step, &VALUES_GRID)?;
+    debug_assert_eq!(grid.len(), values.len());
     Ok(grid)
 }
 
@@ -200,4 +408,37 @@ pub fn identity_coords(identity: &Value) -> Vec<String> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(values: &[f64]) -> String {
+        format!("{:#}", grid_of_values(values).expect_err("refused"))
+    }
+
+    #[test]
+    fn evenly_spaced_ascending_values_give_their_grid() {
+        // numpy.linspace(0, 1, 11): steps of 0.1 up to rounding.
+        let values: Vec<f64> = (0..=10).map(|i| i as f64 / 10.0).collect();
+        let grid = grid_of_values(&values).unwrap();
+        assert_eq!(grid.len(), 11);
+        for (i, &v) in values.iter().enumerate() {
+            assert!((grid.value(i) - v).abs() <= 1e-15, "{i}");
+        }
+        let one = grid_of_values(&[66.0]).unwrap();
+        assert_eq!((one.len(), one.value(0).to_bits()), (1, 66.0_f64.to_bits()));
+    }
+
+    #[test]
+    fn other_arrays_are_refused_naming_the_rule() {
+        assert!(refusal(&[]).contains("at least one value"));
+        assert!(refusal(&[0.0, f64::NAN]).contains("must be finite"));
+        assert!(refusal(&[0.0, 2.0, 1.0]).contains("must be ascending"));
+        assert!(refusal(&[0.0, 0.0]).contains("must be ascending"));
+        assert!(refusal(&[0.0, 1.0, 3.0]).contains("must be evenly spaced"));
+        // A step off by 1e-6 of itself is not rounding.
+        assert!(refusal(&[0.0, 1.0, 2.000_001]).contains("must be evenly spaced"));
+    }
 }
