@@ -346,8 +346,9 @@ fn frequency_response_both_ways_reports_jumps() {
     ));
     assert_eq!(jumps_csv.lines().count(), jumps.len() + 1);
     let points = text(out.join("points.csv"));
-    assert!(points
-        .starts_with("index,freq_hz,direction,verdict,period,mle_per_s,section_period\n0,1.2,up,"));
+    assert!(points.starts_with(
+        "index,freq_hz,direction,verdict,period,mle_per_s,section_period,settled_after\n0,1.2,up,"
+    ));
     let features: Value = serde_json::from_slice(&read(out.join("features.json"))).unwrap();
     assert!(features["coords"]["z_b"]["hysteresis_bands"].is_array());
     assert!(out.join("frequency_response.png").is_file());
@@ -359,7 +360,7 @@ fn response_points(out: &Path) -> Vec<(String, String, String)> {
     let mut lines = points.lines();
     assert_eq!(
         lines.next(),
-        Some("index,freq_hz,direction,verdict,period,mle_per_s,section_period")
+        Some("index,freq_hz,direction,verdict,period,mle_per_s,section_period,settled_after")
     );
     lines
         .map(|l| {
@@ -423,6 +424,189 @@ fn frequency_response_confirms_orbits_only_when_asked() {
     }
     assert_eq!(summary["period_1_evidence"], "newton");
     assert_eq!(summary["non_period_1_bands"], serde_json::json!([]));
+}
+
+/// A frequency response over `from..=to` by `step`, both ways, into `out`.
+fn response(out: &Path, range: [&str; 3], coords: &str, extra: &[&str]) -> Value {
+    let output = ridechaos()
+        .args([
+            "frequency-response",
+            "--from",
+            range[0],
+            "--to",
+            range[1],
+            "--step",
+            range[2],
+            "--direction",
+            "both",
+            "--coord",
+            coords,
+            "--json",
+            "--out",
+        ])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).unwrap()
+}
+
+/// The grid frequencies of a response's jumps, hysteresis bands and non-period-1 bands.
+fn response_features(out: &Path) -> Vec<Value> {
+    let features: Value = serde_json::from_slice(&read(out.join("features.json"))).unwrap();
+    let mut found = Vec::new();
+    for entry in features["coords"].as_object().unwrap().values() {
+        for key in ["jumps_up", "jumps_down"] {
+            for j in entry[key].as_array().unwrap() {
+                found.push(serde_json::json!([
+                    key,
+                    j["frequency_before"],
+                    j["frequency_after"]
+                ]));
+            }
+        }
+        for b in entry["hysteresis_bands"].as_array().unwrap() {
+            found.push(serde_json::json!([
+                "band",
+                b["frequency_low"],
+                b["frequency_high"]
+            ]));
+        }
+    }
+    found.push(features["non_period_1_bands"].clone());
+    found
+}
+
+/// `settled_after` of every row of a settled response's `points.csv`.
+fn settled_after(out: &Path) -> Vec<u64> {
+    let points = text(out.join("points.csv"));
+    let mut lines = points.lines();
+    assert!(lines.next().unwrap().ends_with(",settled_after"));
+    lines
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
+    // Below 1.65 Hz by 0.1 Hz (z_b, z_s): jumps in both sweeps and a non-period-1 band from
+    // 1.25 Hz, where most low frequencies settle early; 2.9-3.4 Hz by 0.02 Hz (z_s): the
+    // hysteresis bands near 3.1 and 3.25 Hz, where nothing settles within the cap.
+    let t = tmp();
+    for (name, range, coords) in [
+        ("low", ["0.05", "1.65", "0.1"], "z_b,z_s"),
+        ("bands", ["2.9", "3.4", "0.02"], "z_s"),
+    ] {
+        let settled = t.path().join(format!("{name}_settled"));
+        let full = t.path().join(format!("{name}_full"));
+        response(&settled, range, coords, &[]);
+        response(&full, range, coords, &["--full-windows"]);
+        let features = response_features(&settled);
+        assert_eq!(features, response_features(&full), "{name}");
+        assert!(features.len() > 1, "{name}: {features:?}");
+        // Never past the fixed transient of 20 periods (2 s at most at these frequencies).
+        let used = settled_after(&settled);
+        assert!(used.iter().all(|&n| (2..=20).contains(&n)), "{used:?}");
+        if name == "low" {
+            assert!(used.iter().filter(|&&n| n < 10).count() >= 5, "{used:?}");
+        }
+        assert!(!text(full.join("points.csv")).contains("settled_after"));
+    }
+}
+
+#[test]
+fn frequency_response_settled_bytes_do_not_depend_on_the_threads() {
+    let t = tmp();
+    let dirs: Vec<PathBuf> = ["1", "2"]
+        .iter()
+        .map(|threads| {
+            let out = t.path().join(format!("threads_{threads}"));
+            response(
+                &out,
+                ["0.05", "1.65", "0.1"],
+                "z_s",
+                &["--threads", threads],
+            );
+            out
+        })
+        .collect();
+    for file in [
+        "frequency_response.csv",
+        "points.csv",
+        "jumps.csv",
+        "features.json",
+    ] {
+        assert_eq!(read(dirs[0].join(file)), read(dirs[1].join(file)), "{file}");
+    }
+}
+
+#[test]
+fn frequency_response_full_windows_gives_the_fixed_window_bytes() {
+    // tests/data/frequency_response_full_windows: this command's files as written before
+    // transients could settle (every frequency 20 + 10 periods, 2 s floors).
+    let t = tmp();
+    let out = t.path().join("full");
+    let output = ridechaos()
+        .args([
+            "frequency-response",
+            "--from",
+            "1.2",
+            "--to",
+            "1.6",
+            "--step",
+            "0.05",
+            "--direction",
+            "both",
+            "--coord",
+            "z_b,z_s",
+            "--seats",
+            "b",
+            "--full-windows",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let expected =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/frequency_response_full_windows");
+    for file in [
+        "frequency_response.csv",
+        "points.csv",
+        "jumps.csv",
+        "features.json",
+    ] {
+        assert_eq!(read(out.join(file)), read(expected.join(file)), "{file}");
+    }
+}
+
+#[test]
+fn frequency_response_rejects_a_bad_settle_tolerance() {
+    let t = tmp();
+    let out = t.path().join("fr");
+    let mut cmd = ridechaos();
+    cmd.args([
+        "frequency-response",
+        "--from",
+        "1",
+        "--to",
+        "1.2",
+        "--step",
+        "0.1",
+        "--coord",
+        "z_s",
+        "--settle-tolerance",
+        "0",
+        "--out",
+    ])
+    .arg(&out);
+    assert_bad_input(&mut cmd, "--settle-tolerance");
+    assert!(!out.exists() && !staging(&out).exists());
 }
 
 #[test]

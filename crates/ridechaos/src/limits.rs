@@ -41,38 +41,88 @@ pub fn check_sweep_work(
     check_kept(setup.periods, &sweep_needs(settings.lyapunov))?;
     let mut per_point = Work::default();
     for &period in periods_s {
-        if !(period.is_finite() && period > 0.0) {
-            continue;
-        }
-        let window = settings.window(period);
-        let total = window.transient_periods as f64 + window.kept_periods as f64;
-        if total > MAX_PERIODS as f64 {
-            return Err(bad_input(format!(
-                "--min-transient-s {} / --min-window-s {}: at a forcing period of {} s they ask for {} periods per point, more than the limit of {}",
-                num(settings.min_transient_s),
-                num(settings.min_window_s),
-                num(period),
-                num(total),
-                num(MAX_PERIODS as f64)
-            )));
-        }
-        let mut work = Work::simulation(&settings.integrator, &window, period);
-        if settings.lyapunov {
-            work.steps += 3.0
-                * window.kept_periods as f64
-                * steps_per_period(&settings.integrator, period, window.max_step);
-        }
-        work.output_bytes =
-            (window.kept_periods as f64 * values_per_period as f64 + 1.0) * BYTES_PER_ROW;
+        let work = point_work(settings, period, values_per_period)?;
         per_point.steps = per_point.steps.max(work.steps);
         per_point.output_bytes = per_point.output_bytes.max(work.output_bytes);
     }
     let n = points as f64;
+    check_points_work(
+        setup,
+        settings,
+        points,
+        per_point.steps * n,
+        per_point.output_bytes * n,
+    )
+}
+
+/// As [`check_sweep_work`] for `sweeps` sweeps that each visit every period of `periods_s`
+/// (s) once, recording nothing per kept period: the estimate sums each point's own window.
+pub fn check_sweep_work_each(
+    setup: &Setup,
+    settings: &PointSettings,
+    periods_s: &[f64],
+    sweeps: usize,
+) -> Result<()> {
+    check_kept(setup.periods, &sweep_needs(settings.lyapunov))?;
+    let mut total = Work::default();
+    for &period in periods_s {
+        let work = point_work(settings, period, 0)?;
+        total.steps += work.steps;
+        total.output_bytes += work.output_bytes;
+    }
+    let n = sweeps as f64;
+    check_points_work(
+        setup,
+        settings,
+        periods_s.len() * sweeps,
+        total.steps * n,
+        total.output_bytes * n,
+    )
+}
+
+/// The work of one point at forcing period `period` (s; none when not a positive number);
+/// refuses a window past [`MAX_PERIODS`].
+fn point_work(settings: &PointSettings, period: f64, values_per_period: usize) -> Result<Work> {
+    if !(period.is_finite() && period > 0.0) {
+        return Ok(Work::default());
+    }
+    let window = settings.window(period);
+    let total = window.transient_periods as f64 + window.kept_periods as f64;
+    if total > MAX_PERIODS as f64 {
+        return Err(bad_input(format!(
+            "--min-transient-s {} / --min-window-s {}: at a forcing period of {} s they ask for {} periods per point, more than the limit of {}",
+            num(settings.min_transient_s),
+            num(settings.min_window_s),
+            num(period),
+            num(total),
+            num(MAX_PERIODS as f64)
+        )));
+    }
+    let mut work = Work::simulation(&settings.integrator, &window, period);
+    if settings.lyapunov {
+        work.steps += 3.0
+            * window.kept_periods as f64
+            * steps_per_period(&settings.integrator, period, window.max_step);
+    }
+    work.output_bytes =
+        (window.kept_periods as f64 * values_per_period as f64 + 1.0) * BYTES_PER_ROW;
+    Ok(work)
+}
+
+/// Refuses (unless `--yes`) `points` points that take `steps` steps and write
+/// `output_bytes` in all.
+fn check_points_work(
+    setup: &Setup,
+    settings: &PointSettings,
+    points: usize,
+    steps: f64,
+    output_bytes: f64,
+) -> Result<()> {
     let work = Work {
-        steps: per_point.steps * n,
-        output_bytes: per_point.output_bytes * n,
+        steps,
+        output_bytes,
         // The figure is drawn from the finished files, read back whole.
-        memory_bytes: 2.0 * per_point.output_bytes * n,
+        memory_bytes: 2.0 * output_bytes,
     };
     let max_step = if settings.max_step.is_finite() {
         format!(" with --max-step {}", num(settings.max_step))

@@ -4,7 +4,9 @@
 
 use anyhow::Result;
 use clap::Args;
-use ridechaos::sweep::frequency_response::{Response, ResponseRequest, DEFAULT_MAX_STEP};
+use ridechaos::sweep::frequency_response::{
+    Response, ResponseRequest, DEFAULT_MAX_STEP, DEFAULT_SETTLE_TOLERANCE,
+};
 use ridechaos_core::sweep::{Direction, Sweep, SweepReport};
 use ridechaos_io::Part;
 use serde_json::json;
@@ -71,6 +73,20 @@ pub struct FrequencyResponseArgs {
     /// Least kept window per point in seconds.
     #[arg(long, value_name = "S", default_value_t = 2.0)]
     pub min_window_s: f64,
+    /// End each frequency's transient early, after n >= 2 periods, once every recorded
+    /// coordinate and its rate changed between the section points (n-2)T, (n-1)T and
+    /// (n-1)T, nT by at most this fraction of its range over that period; the transient
+    /// never exceeds the fixed one (--transient, --min-transient-s). A settled frequency
+    /// keeps 2 periods (amplitude, and the period-1 section test over three section
+    /// points); one that does not settle keeps the fixed window. points.csv then gains
+    /// the column settled_after (transient periods used). Not under --tyre-contact
+    /// unilateral, whose contact tally needs the fixed window.
+    #[arg(long, value_name = "X", default_value_t = DEFAULT_SETTLE_TOLERANCE)]
+    pub settle_tolerance: f64,
+    /// Fixed windows at every frequency (--transient and --periods, stretched by
+    /// --min-transient-s and --min-window-s), no settling: the files of earlier versions.
+    #[arg(long)]
+    pub full_windows: bool,
     /// Confirm each frequency's orbit by Newton shooting from its settled state (about
     /// 120 ms a point on the 11-DOF model). Without it no point is `periodic`: a repeating
     /// section is `undetermined`, its period in the `section_period` column.
@@ -96,6 +112,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         min_transient_s: args.min_transient_s,
         min_window_s: args.min_window_s,
         max_step: args.sweep.max_step(DEFAULT_MAX_STEP)?,
+        settle_tolerance: (!args.full_windows).then_some(args.settle_tolerance),
         lyapunov: args.sweep.lyapunov,
         confirm_orbits: args.confirm_orbits,
         shard: args.sweep.shard()?,

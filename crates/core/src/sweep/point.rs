@@ -75,6 +75,9 @@ pub struct PointOutcome {
     pub section: Vec<Vec<f64>>,
     /// Per coordinate: max |x| over the kept window (NaN when diverged).
     pub amplitude: Vec<f64>,
+    /// Transient periods actually integrated when the point settles its transient early
+    /// (`None` with a fixed window, or when diverged).
+    pub settled_after: Option<u64>,
 }
 
 impl PointOutcome {
@@ -101,6 +104,7 @@ impl PointOutcome {
             section_period: None,
             section: vec![Vec::new(); coords],
             amplitude: vec![f64::NAN; coords],
+            settled_after: None,
         }
     }
 }

@@ -31,4 +31,4 @@ pub use roads::{
     RandomProfileSpec, TrackPoint, TrackRoad, Tracks, ISO8608_BAND, ISO8608_N0,
 };
 pub use seats::{Seat, Seats};
-pub use sweep::{VehicleTask, SWEEP_EXPONENT_PERIODS};
+pub use sweep::{Settling, VehicleTask, REST_RANGE, SWEEP_EXPONENT_PERIODS};

@@ -7,7 +7,7 @@ use ridechaos_core::analysis::classify::{
 };
 use ridechaos_core::simulation::{simulate_from, Trajectory, Window};
 use ridechaos_core::sweep::{Cell as MapCell, Point, PointOutcome, PointSettings, PointTask};
-use ridechaos_core::IntegrationError;
+use ridechaos_core::{IntegrationError, System};
 
 use super::coords::Coord;
 use super::ensemble::{simulate_vehicles, LaneWidth};
@@ -23,6 +23,26 @@ use super::{ParamError, Params, Seats, TyreContact, Vehicle, VehicleState, STATE
 /// exponent, which could not tell a torus from chaos).
 pub const SWEEP_EXPONENT_PERIODS: u64 = 1000;
 
+/// When a point may end its transient early: after `n >= 2` transient periods, once the
+/// stroboscopic section moved, from `(n-2)T` to `(n-1)T` and from `(n-1)T` to `nT`, by at
+/// most `tolerance` times the motion's range over that period, in the norm of the
+/// classifier's period test (largest change of any state component, every coordinate and
+/// rate, against the largest range of any component; a range below [`REST_RANGE`] counts
+/// as that much). The transient never exceeds the point's fixed one (its cap). A settled
+/// point then keeps `kept_periods`; a point that does not settle within the cap keeps its
+/// fixed window, so it is computed as with fixed windows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settling {
+    /// Largest change per period, relative to the range over the period.
+    pub tolerance: f64,
+    /// Periods kept once settled.
+    pub kept_periods: u64,
+}
+
+/// Range (state units: m, rad, m/s, rad/s) below which a coordinate counts as at rest when
+/// a transient settles: the classifier's equilibrium tolerance.
+pub const REST_RANGE: f64 = 1e-9;
+
 /// The vehicle computed at one point: the base parameters with the swept ones set.
 pub struct VehicleTask {
     base: Params,
@@ -32,6 +52,7 @@ pub struct VehicleTask {
     coords: Vec<Coord>,
     settings: PointSettings,
     classify: ClassifySettings,
+    settling: Option<Settling>,
 }
 
 impl VehicleTask {
@@ -60,7 +81,15 @@ impl VehicleTask {
             coords,
             settings,
             classify,
+            settling: None,
         }
+    }
+
+    /// The same task ending each point's transient early by `settling` (continuation sweeps
+    /// only: the points then run one at a time, not in SIMD lanes).
+    pub fn with_settling(mut self, settling: Settling) -> VehicleTask {
+        self.settling = Some(settling);
+        self
     }
 
     /// The same task with the points' tyres under `law` (bilateral unless set).
@@ -103,8 +132,71 @@ impl VehicleTask {
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
         let vehicle = self.vehicle(values)?;
         let window = self.window(&vehicle);
-        let trajectory = simulate_from(&vehicle, &self.settings.integrator, 0.0, *start, &window);
-        Ok(self.outcome(&vehicle, &window, trajectory))
+        let Some(settling) = self.settling else {
+            let trajectory =
+                simulate_from(&vehicle, &self.settings.integrator, 0.0, *start, &window);
+            return Ok(self.outcome(&vehicle, &window, trajectory));
+        };
+        let (state, transient) = match self.settle(&vehicle, &window, &settling, *start) {
+            Ok(settled) => settled,
+            Err(e) => return Ok(self.outcome(&vehicle, &window, Err(e))),
+        };
+        let kept = if transient < window.transient_periods {
+            settling.kept_periods
+        } else {
+            window.kept_periods
+        };
+        let kept_window = Window {
+            transient_periods: 0,
+            kept_periods: kept,
+            ..window
+        };
+        let trajectory = simulate_from(
+            &vehicle,
+            &self.settings.integrator,
+            0.0,
+            state,
+            &kept_window,
+        );
+        let (mut outcome, last) = self.outcome(&vehicle, &kept_window, trajectory);
+        if outcome.verdict != Verdict::Diverged {
+            outcome.settled_after = Some(transient);
+        }
+        Ok((outcome, last))
+    }
+
+    /// Integrate the transient of `window` from `start` period by period until the section
+    /// settles by `settling`; returns the state there and the transient periods integrated.
+    fn settle(
+        &self,
+        vehicle: &Vehicle,
+        window: &Window,
+        settling: &Settling,
+        start: VehicleState,
+    ) -> Result<(VehicleState, u64), IntegrationError> {
+        let one_period = Window {
+            transient_periods: 0,
+            kept_periods: 1,
+            ..*window
+        };
+        let dim = vehicle.dim();
+        let mut state = start;
+        let mut settled_before = false;
+        for n in 1..=window.transient_periods {
+            let t = simulate_from(vehicle, &self.settings.integrator, 0.0, state, &one_period)?;
+            let (from, to) = (t.section[0], t.section[t.section.len() - 1]);
+            let range = (0..dim)
+                .map(|j| t.max_state[j] - t.min_state[j])
+                .fold(REST_RANGE, f64::max);
+            let change = (0..dim).fold(0.0_f64, |m, j| m.max((to[j] - from[j]).abs()));
+            let settled = change <= settling.tolerance * range;
+            state = t.final_state;
+            if settled && settled_before {
+                return Ok((state, n));
+            }
+            settled_before = settled;
+        }
+        Ok((state, window.transient_periods))
     }
 
     /// As [`VehicleTask::compute`] at every point of `values`, each from `start`: the
@@ -215,6 +307,7 @@ impl VehicleTask {
             section_period: c.evidence.section_period,
             section,
             amplitude,
+            settled_after: None,
         };
         (outcome, trajectory.final_state)
     }
@@ -234,7 +327,11 @@ impl PointTask<Point> for VehicleTask {
     }
 
     fn batch_size(&self) -> usize {
-        LaneWidth::native().lanes()
+        if self.settling.is_some() {
+            1
+        } else {
+            LaneWidth::native().lanes()
+        }
     }
 
     fn run_batch(
@@ -261,7 +358,11 @@ impl PointTask<MapCell> for VehicleTask {
     }
 
     fn batch_size(&self) -> usize {
-        LaneWidth::native().lanes()
+        if self.settling.is_some() {
+            1
+        } else {
+            LaneWidth::native().lanes()
+        }
     }
 
     fn run_batch(

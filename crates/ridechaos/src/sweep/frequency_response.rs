@@ -27,7 +27,9 @@ use ridechaos_core::sweep::{
     SweepOutcome, SweepReport,
 };
 use ridechaos_io::{CsvWriter, FileSpec, IoError, Part, PartSink, Rows, Staging, Val};
-use ridechaos_models::vehicle::{Coord, ParamError, VehicleState, VehicleTask, STATE_LEN};
+use ridechaos_models::vehicle::{
+    Coord, ParamError, Settling, TyreContact, VehicleState, VehicleTask, STATE_LEN,
+};
 use ridechaos_plot::{Axes, Curve, FigureSpec, FrequencyResponse, Panel};
 use serde_json::{json, Value};
 
@@ -36,7 +38,7 @@ use super::{
     read_table,
 };
 use crate::bad_input;
-use crate::limits::check_sweep_work;
+use crate::limits::check_sweep_work_each;
 use crate::setup::Setup;
 
 /// Default forcing periods discarded per point.
@@ -45,6 +47,15 @@ pub const DEFAULT_TRANSIENT: u64 = 20;
 pub const DEFAULT_PERIODS: u64 = 10;
 /// Default largest step: 20 steps per period of the tyre modes near 14 Hz.
 pub const DEFAULT_MAX_STEP: f64 = 1.0 / (20.0 * 14.0);
+/// Default settling tolerance: a tenth of the classifier's period-detection floor (`1e-5`
+/// of the motion's range), so that the kept section of a settled frequency is period 1 to
+/// the classifier as well (at `1e-5` a few settled points on the 0.01-10 Hz grid by 0.01 Hz
+/// were still moving past that floor over the kept periods).
+pub const DEFAULT_SETTLE_TOLERANCE: f64 = 1e-6;
+/// Periods kept at a settled frequency: the amplitude needs one period, and the section
+/// period test (period 1 at a settled point) sees the section return twice, over three
+/// section points.
+pub const SETTLED_KEPT_PERIODS: u64 = 2;
 
 /// Columns of `frequency_response.csv`.
 pub const RESPONSE_HEADER: [&str; 4] = ["freq_hz", "direction", "coord", "amplitude"];
@@ -58,6 +69,8 @@ pub const POINTS_HEADER: [&str; 7] = [
     "mle_per_s",
     "section_period",
 ];
+/// The column `points.csv` adds when the transients settle: transient periods integrated.
+pub const SETTLED_AFTER_COLUMN: &str = "settled_after";
 
 /// What to sweep.
 #[derive(Debug, Clone)]
@@ -82,6 +95,9 @@ pub struct ResponseRequest {
     pub min_window_s: f64,
     /// Largest integration step (s).
     pub max_step: f64,
+    /// End each frequency's transient once its section settles within this relative
+    /// tolerance (see [`Settling`]); `None` for the fixed windows.
+    pub settle_tolerance: Option<f64>,
     /// Measure the maximal exponent at every point.
     pub lyapunov: bool,
     /// Confirm each frequency's orbit by Newton shooting from its settled state (else no
@@ -107,6 +123,8 @@ pub struct Response {
     pub settings: PointSettings,
     /// What identifies the run (staging folder and manifest).
     pub identity: Value,
+    /// How the transients end early, if they do.
+    pub settling: Option<Settling>,
     task: VehicleTask,
 }
 
@@ -127,6 +145,13 @@ impl Response {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(bad_input(format!(
                     "{option} {value}: must be a number of seconds >= 0"
+                )));
+            }
+        }
+        if let Some(tolerance) = request.settle_tolerance {
+            if !(tolerance.is_finite() && tolerance > 0.0) {
+                return Err(bad_input(format!(
+                    "--settle-tolerance {tolerance}: must be a number > 0"
                 )));
             }
         }
@@ -166,13 +191,16 @@ impl Response {
             request.min_transient_s,
             request.min_window_s,
         );
-        check_sweep_work(
-            &setup,
-            &settings,
-            &[1.0 / grid.from(), 1.0 / grid.last()],
-            grid.len() * request.directions.len(),
-            0,
-        )?;
+        let periods: Vec<f64> = grid.values().map(|f| 1.0 / f).collect();
+        check_sweep_work_each(&setup, &settings, &periods, request.directions.len())?;
+        // The contact tally of the unilateral law is stated over the fixed window.
+        let settling = request
+            .settle_tolerance
+            .filter(|_| setup.road.tyre_contact == TyreContact::Bilateral)
+            .map(|tolerance| Settling {
+                tolerance,
+                kept_periods: SETTLED_KEPT_PERIODS,
+            });
         let mut identity = json!({
             "command": "frequency-response",
             "param": "freq",
@@ -187,6 +215,9 @@ impl Response {
             "confirm_orbits": request.confirm_orbits,
             "shard": request.shard.to_string(),
         });
+        if let Some(s) = &settling {
+            identity["settle"] = json!({"tolerance": s.tolerance, "kept_periods": s.kept_periods});
+        }
         setup.note_tyre_contact(&mut identity);
         let mut task = VehicleTask::new(
             setup.params,
@@ -200,6 +231,9 @@ impl Response {
         if !request.confirm_orbits {
             task = task.without_orbit_confirmation();
         }
+        if let Some(s) = settling {
+            task = task.with_settling(s);
+        }
         Ok(Response {
             setup,
             coords,
@@ -207,6 +241,7 @@ impl Response {
             sweeps,
             settings,
             identity,
+            settling,
             task,
         })
     }
@@ -216,9 +251,14 @@ impl Response {
         self.sweeps.first().map_or(0, |s| s.grid().len()) * self.sweeps.len()
     }
 
-    /// The files every sweep writes a part of.
-    pub fn files() -> [FileSpec; 2] {
-        let header = |names: &[&str]| names.iter().map(|s| s.to_string()).collect();
+    /// The files every sweep writes a part of (`points.csv` with [`SETTLED_AFTER_COLUMN`]
+    /// when the transients settle).
+    pub fn files(&self) -> [FileSpec; 2] {
+        let header = |names: &[&str]| names.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let mut points = header(&POINTS_HEADER);
+        if self.settling.is_some() {
+            points.push(SETTLED_AFTER_COLUMN.to_string());
+        }
         [
             FileSpec {
                 name: "frequency_response.csv",
@@ -226,14 +266,14 @@ impl Response {
             },
             FileSpec {
                 name: "points.csv",
-                header: header(&POINTS_HEADER),
+                header: points,
             },
         ]
     }
 
     /// One part of `staging` per sweep (what an earlier run left is kept, for `--resume`).
     pub fn open_parts(&self, staging: &Staging) -> Result<Vec<Part<STATE_LEN>>> {
-        let files = Self::files();
+        let files = self.files();
         Ok(self
             .sweeps
             .iter()
@@ -267,7 +307,10 @@ impl Response {
             |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
                 let direction = sweep.direction();
                 let coords = &self.coords;
-                let format = move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords);
+                let settling = self.settling.is_some();
+                let format = move |p: &Point, o: &PointOutcome| {
+                    point_rows(p, o, direction, coords, settling)
+                };
                 let control = part.control(limit);
                 let mut sink = PartSink::new(part, &format);
                 sweep.run(
@@ -304,15 +347,22 @@ impl Response {
     /// the summary.
     pub fn finish(&self, staging: &Staging) -> Result<Value> {
         let names: Vec<&str> = self.sweeps.iter().map(|s| s.direction().name()).collect();
-        for file in &Self::files() {
+        for file in &self.files() {
             staging.assemble(file.name, &file.header, &names)?;
         }
         write_summary(staging.path(), &self.identity)
     }
 }
 
-/// The rows of one point: one amplitude per coordinate, then its verdict.
-fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord]) -> Vec<Rows> {
+/// The rows of one point: one amplitude per coordinate, then its verdict (with the transient
+/// periods it used when `settling`).
+fn point_rows(
+    p: &Point,
+    o: &PointOutcome,
+    direction: Direction,
+    coords: &[Coord],
+    settling: bool,
+) -> Vec<Rows> {
     let dir = || Val::Text(direction.name().to_string());
     let amplitudes = coords
         .iter()
@@ -326,7 +376,7 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
             vec![Val::Num(p.value), dir(), Val::Text(c.name.clone()), a]
         })
         .collect();
-    let verdict = vec![vec![
+    let mut verdict = vec![
         Val::Num(p.index as f64),
         Val::Num(p.value),
         dir(),
@@ -334,8 +384,11 @@ fn point_rows(p: &Point, o: &PointOutcome, direction: Direction, coords: &[Coord
         period_val(o),
         Val::opt(o.mle_per_s),
         Val::opt(o.section_period.map(|k| k as f64)),
-    ]];
-    vec![amplitudes, verdict]
+    ];
+    if settling {
+        verdict.push(Val::opt(o.settled_after.map(|n| n as f64)));
+    }
+    vec![amplitudes, vec![verdict]]
 }
 
 /// Columns of `jumps.csv`.
