@@ -16,9 +16,10 @@ use serde_json::{json, Value};
 use super::figures::{Claim, Response, Study};
 use super::summary::{check_jumps, jump_events, non_period1_bands, JumpEvent, PointVerdict};
 use crate::output::Output;
+use crate::sweep::frequency_response::DEFAULT_SETTLE_TOLERANCE;
 use crate::sweep::{build_grid, parse_coords};
 use ridechaos_core::sweep::{PointOutcome, PointSettings};
-use ridechaos_models::vehicle::{Coord, VehicleTask};
+use ridechaos_models::vehicle::{Coord, Settling, VehicleTask};
 
 use super::bifurcation::period_counts;
 use super::driver::{title, Context, Outcome};
@@ -61,7 +62,12 @@ pub(super) fn frequency_response(
     )
     // The response reads amplitudes and its own section-period test: Newton at each of
     // the 2 x 9,991 points would cost about 40 min on two cores.
-    .without_orbit_confirmation();
+    .without_orbit_confirmation()
+    // A settled frequency keeps the 2 k_max section points that test needs.
+    .with_settling(Settling {
+        tolerance: DEFAULT_SETTLE_TOLERANCE,
+        kept_periods: 2 * PeriodParams::default().k_max as u64,
+    });
     let run = |direction: Direction| -> Result<Records> {
         let sweep = Sweep::new(grid, direction, SweepMode::Continuation);
         let mut sink = Collect::new();
