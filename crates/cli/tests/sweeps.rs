@@ -586,6 +586,32 @@ fn frequency_response_full_windows_gives_the_fixed_window_bytes() {
 }
 
 #[test]
+fn frequency_response_keeps_the_fixed_windows_under_unilateral_contact() {
+    // The contact tally is stated over the fixed window: no settling, the same files as
+    // with --full-windows.
+    let t = tmp();
+    let range = ["0.05", "0.45", "0.2"];
+    let unilateral = t.path().join("unilateral");
+    let full = t.path().join("full");
+    response(&unilateral, range, "z_s", &["--tyre-contact", "unilateral"]);
+    response(
+        &full,
+        range,
+        "z_s",
+        &["--tyre-contact", "unilateral", "--full-windows"],
+    );
+    for file in [
+        "frequency_response.csv",
+        "points.csv",
+        "jumps.csv",
+        "features.json",
+    ] {
+        assert_eq!(read(unilateral.join(file)), read(full.join(file)), "{file}");
+    }
+    assert!(!text(unilateral.join("points.csv")).contains("settled_after"));
+}
+
+#[test]
 fn frequency_response_rejects_a_bad_settle_tolerance() {
     let t = tmp();
     let out = t.path().join("fr");
