@@ -612,6 +612,37 @@ fn frequency_response_keeps_the_fixed_windows_under_unilateral_contact() {
 }
 
 #[test]
+fn frequency_response_estimate_sums_each_frequency_window() {
+    // The 0.01-10 Hz grid both ways: summed over the frequencies, the fixed windows (the
+    // cap of the settled ones) come to about 2e8 RK4 steps, under the 2.5e9 limit; a
+    // per-point worst case (30 periods at 0.01 Hz, 28,000 steps each) times 19,982 points
+    // would be 1.7e10 and refused.
+    let t = tmp();
+    let out = t.path().join("fr");
+    let output = ridechaos()
+        .args([
+            "frequency-response",
+            "--direction",
+            "both",
+            "--coord",
+            "z_s",
+            "--max-points",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("stopped after 1 of 19982 points"),
+        "{stderr}"
+    );
+    assert!(staging(&out).is_dir());
+}
+
+#[test]
 fn frequency_response_rejects_a_bad_settle_tolerance() {
     let t = tmp();
     let out = t.path().join("fr");

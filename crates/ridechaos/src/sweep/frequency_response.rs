@@ -8,8 +8,13 @@
 //! files. The files: `frequency_response.csv` (`freq_hz, direction, coord, amplitude`: the
 //! up sweep first, each in visiting order, a point's coordinates in `--coord` order; the
 //! amplitude is empty at a diverged point), `points.csv` (`index, freq_hz, direction,
-//! verdict, period, mle_per_s, section_period`), `jumps.csv`, `features.json` and
-//! `frequency_response.png`.
+//! verdict, period, mle_per_s, section_period`, and `settled_after` when settling),
+//! `jumps.csv`, `features.json` and `frequency_response.png`.
+//!
+//! By default each frequency's transient ends once its section settles (see [`Settling`]):
+//! the fixed window is then its cap, and a settled frequency keeps
+//! [`SETTLED_KEPT_PERIODS`]. With [`ResponseRequest::settle_tolerance`] `None`, or under
+//! unilateral tyre contact, every frequency gets the fixed window.
 //!
 //! By default no orbit is confirmed by Newton shooting (about 120 ms a point on the 11-DOF
 //! model, some 40 min for the 0.01-10 Hz grid up and down): no point is then `periodic`, a
