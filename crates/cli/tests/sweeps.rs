@@ -293,33 +293,7 @@ fn bad_ranges_and_names_are_refused_naming_the_option() {
 fn frequency_response_both_ways_reports_jumps() {
     let t = tmp();
     let out = t.path().join("fr");
-    let output = ridechaos()
-        .args([
-            "frequency-response",
-            "--from",
-            "1.2",
-            "--to",
-            "1.6",
-            "--step",
-            "0.05",
-            "--direction",
-            "both",
-            "--coord",
-            "z_b,z_s",
-            "--seats",
-            "b",
-            "--json",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let summary: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let summary = response(&out, ["1.2", "1.6", "0.05"], "z_b,z_s", &["--seats", "b"]);
     let jumps = summary["jumps"].as_array().unwrap();
     assert!(!jumps.is_empty(), "{summary}");
     assert!(jumps.iter().any(|j| j["direction"] == "up"));
@@ -551,28 +525,12 @@ fn frequency_response_full_windows_gives_the_fixed_window_bytes() {
     // transients could settle (every frequency 20 + 10 periods, 2 s floors).
     let t = tmp();
     let out = t.path().join("full");
-    let output = ridechaos()
-        .args([
-            "frequency-response",
-            "--from",
-            "1.2",
-            "--to",
-            "1.6",
-            "--step",
-            "0.05",
-            "--direction",
-            "both",
-            "--coord",
-            "z_b,z_s",
-            "--seats",
-            "b",
-            "--full-windows",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(output.status.success());
+    response(
+        &out,
+        ["1.2", "1.6", "0.05"],
+        "z_b,z_s",
+        &["--seats", "b", "--full-windows"],
+    );
     let expected =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/frequency_response_full_windows");
     for file in [
