@@ -79,6 +79,9 @@ pub struct PointOutcome {
     /// vehicle's contact statistics under the unilateral tyre law); empty when the task has
     /// none or the point diverged.
     pub extra: Vec<f64>,
+    /// Transient periods actually integrated when the point settles its transient early
+    /// (`None` with a fixed window, or when diverged).
+    pub settled_after: Option<u64>,
 }
 
 impl PointOutcome {
@@ -106,6 +109,7 @@ impl PointOutcome {
             section: vec![Vec::new(); coords],
             amplitude: vec![f64::NAN; coords],
             extra: Vec::new(),
+            settled_after: None,
         }
     }
 }

@@ -8,9 +8,14 @@
 //! files. The files: `frequency_response.csv` (`freq_hz, direction, coord, amplitude`: the
 //! up sweep first, each in visiting order, a point's coordinates in `--coord` order; the
 //! amplitude is empty at a diverged point), `points.csv` (`index, freq_hz, direction,
-//! verdict, period, mle_per_s, section_period`, then under the unilateral tyre law the
-//! task's contact columns), `jumps.csv`, `features.json` and
+//! verdict, period, mle_per_s, section_period`, and `settled_after` when settling, then under
+//! the unilateral tyre law the task's contact columns), `jumps.csv`, `features.json` and
 //! `frequency_response.png`.
+//!
+//! By default each frequency's transient ends once its section settles (see [`Settling`]):
+//! the fixed window is then its cap, and a settled frequency keeps
+//! [`SETTLED_KEPT_PERIODS`]. With [`ResponseRequest::settle_tolerance`] `None`, or under
+//! unilateral tyre contact, every frequency gets the fixed window.
 //!
 //! By default no orbit is confirmed by Newton shooting (about 120 ms a point on the 11-DOF
 //! model, some 40 min for the 0.01-10 Hz grid up and down): no point is then `periodic`, a
@@ -28,7 +33,9 @@ use ridechaos_core::sweep::{
     SweepOutcome, SweepReport,
 };
 use ridechaos_io::{CsvWriter, FileSpec, IoError, Part, PartSink, Rows, Staging, Val};
-use ridechaos_models::vehicle::{Coord, ParamError, VehicleState, VehicleTask, STATE_LEN};
+use ridechaos_models::vehicle::{
+    Coord, ParamError, Settling, TyreContact, VehicleState, VehicleTask, STATE_LEN,
+};
 use ridechaos_plot::{Axes, Curve, FigureSpec, FrequencyResponse, Panel};
 use serde_json::{json, Value};
 
@@ -37,7 +44,7 @@ use super::{
     read_table, ExtraColumns,
 };
 use crate::bad_input;
-use crate::limits::check_sweep_work;
+use crate::limits::check_sweep_work_each;
 use crate::setup::Setup;
 
 /// Default forcing periods discarded per point.
@@ -46,6 +53,15 @@ pub const DEFAULT_TRANSIENT: u64 = 20;
 pub const DEFAULT_PERIODS: u64 = 10;
 /// Default largest step: 20 steps per period of the tyre modes near 14 Hz.
 pub const DEFAULT_MAX_STEP: f64 = 1.0 / (20.0 * 14.0);
+/// Default settling tolerance: a tenth of the classifier's period-detection floor (`1e-5`
+/// of the motion's range), so that the kept section of a settled frequency is period 1 to
+/// the classifier as well (at `1e-5` a few settled points on the 0.01-10 Hz grid by 0.01 Hz
+/// were still moving past that floor over the kept periods).
+pub const DEFAULT_SETTLE_TOLERANCE: f64 = 1e-6;
+/// Periods kept at a settled frequency: the amplitude needs one period, and the section
+/// period test (period 1 at a settled point) sees the section return twice, over three
+/// section points.
+pub const SETTLED_KEPT_PERIODS: u64 = 2;
 
 /// Columns of `frequency_response.csv`.
 pub const RESPONSE_HEADER: [&str; 4] = ["freq_hz", "direction", "coord", "amplitude"];
@@ -59,6 +75,8 @@ pub const POINTS_HEADER: [&str; 7] = [
     "mle_per_s",
     "section_period",
 ];
+/// The column `points.csv` adds when the transients settle: transient periods integrated.
+pub const SETTLED_AFTER_COLUMN: &str = "settled_after";
 
 /// What to sweep.
 #[derive(Debug, Clone)]
@@ -83,6 +101,9 @@ pub struct ResponseRequest {
     pub min_window_s: f64,
     /// Largest integration step (s).
     pub max_step: f64,
+    /// End each frequency's transient once its section settles within this relative
+    /// tolerance (see [`Settling`]); `None` for the fixed windows.
+    pub settle_tolerance: Option<f64>,
     /// Measure the maximal exponent at every point.
     pub lyapunov: bool,
     /// Confirm each frequency's orbit by Newton shooting from its settled state (else no
@@ -108,6 +129,8 @@ pub struct Response {
     pub settings: PointSettings,
     /// What identifies the run (staging folder and manifest).
     pub identity: Value,
+    /// How the transients end early, if they do.
+    pub settling: Option<Settling>,
     task: VehicleTask,
 }
 
@@ -128,6 +151,13 @@ impl Response {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(bad_input(format!(
                     "{option} {value}: must be a number of seconds >= 0"
+                )));
+            }
+        }
+        if let Some(tolerance) = request.settle_tolerance {
+            if !(tolerance.is_finite() && tolerance > 0.0) {
+                return Err(bad_input(format!(
+                    "--settle-tolerance {tolerance}: must be a number > 0"
                 )));
             }
         }
@@ -167,13 +197,16 @@ impl Response {
             request.min_transient_s,
             request.min_window_s,
         );
-        check_sweep_work(
-            &setup,
-            &settings,
-            &[1.0 / grid.from(), 1.0 / grid.last()],
-            grid.len() * request.directions.len(),
-            0,
-        )?;
+        let periods: Vec<f64> = grid.values().map(|f| 1.0 / f).collect();
+        check_sweep_work_each(&setup, &settings, &periods, request.directions.len())?;
+        // The contact tally of the unilateral law is stated over the fixed window.
+        let settling = request
+            .settle_tolerance
+            .filter(|_| setup.road.tyre_contact == TyreContact::Bilateral)
+            .map(|tolerance| Settling {
+                tolerance,
+                kept_periods: SETTLED_KEPT_PERIODS,
+            });
         let mut identity = json!({
             "command": "frequency-response",
             "param": "freq",
@@ -188,6 +221,9 @@ impl Response {
             "confirm_orbits": request.confirm_orbits,
             "shard": request.shard.to_string(),
         });
+        if let Some(s) = &settling {
+            identity["settle"] = json!({"tolerance": s.tolerance, "kept_periods": s.kept_periods});
+        }
         setup.note_tyre_contact(&mut identity);
         let mut task = VehicleTask::new(
             setup.params,
@@ -201,6 +237,9 @@ impl Response {
         if !request.confirm_orbits {
             task = task.without_orbit_confirmation();
         }
+        if let Some(s) = settling {
+            task = task.with_settling(s);
+        }
         Ok(Response {
             setup,
             coords,
@@ -208,6 +247,7 @@ impl Response {
             sweeps,
             settings,
             identity,
+            settling,
             task,
         })
     }
@@ -217,8 +257,13 @@ impl Response {
         self.sweeps.first().map_or(0, |s| s.grid().len()) * self.sweeps.len()
     }
 
-    /// The files every sweep writes a part of (`points.csv` with the task's extra columns).
+    /// The files every sweep writes a part of (`points.csv` with [`SETTLED_AFTER_COLUMN`]
+    /// when the transients settle, then the task's extra columns).
     pub fn files(&self) -> [FileSpec; 2] {
+        let mut points = POINTS_HEADER.to_vec();
+        if self.settling.is_some() {
+            points.push(SETTLED_AFTER_COLUMN);
+        }
         [
             FileSpec {
                 name: "frequency_response.csv",
@@ -226,7 +271,7 @@ impl Response {
             },
             FileSpec {
                 name: "points.csv",
-                header: ExtraColumns::of(&self.task).header(&POINTS_HEADER),
+                header: ExtraColumns::of(&self.task).header(&points),
             },
         ]
     }
@@ -268,8 +313,10 @@ impl Response {
             |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
                 let direction = sweep.direction();
                 let (coords, extra) = (&self.coords, &extra);
-                let format =
-                    move |p: &Point, o: &PointOutcome| point_rows(p, o, direction, coords, extra);
+                let settling = self.settling.is_some();
+                let format = move |p: &Point, o: &PointOutcome| {
+                    point_rows(p, o, direction, coords, settling, extra)
+                };
                 let control = part.control(limit);
                 let mut sink = PartSink::new(part, &format);
                 sweep.run(
@@ -313,13 +360,14 @@ impl Response {
     }
 }
 
-/// The rows of one point: one amplitude per coordinate, then its verdict (with the task's
-/// extra columns).
+/// The rows of one point: one amplitude per coordinate, then its verdict (with the transient
+/// periods it used when `settling`, then the task's extra columns).
 fn point_rows(
     p: &Point,
     o: &PointOutcome,
     direction: Direction,
     coords: &[Coord],
+    settling: bool,
     extra: &ExtraColumns,
 ) -> Vec<Rows> {
     let dir = || Val::Text(direction.name().to_string());
@@ -344,6 +392,9 @@ fn point_rows(
         Val::opt(o.mle_per_s),
         Val::opt(o.section_period.map(|k| k as f64)),
     ];
+    if settling {
+        verdict.push(Val::opt(o.settled_after.map(|n| n as f64)));
+    }
     extra.push_cells(&mut verdict, o);
     vec![amplitudes, vec![verdict]]
 }
