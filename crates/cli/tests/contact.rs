@@ -286,7 +286,7 @@ fn bilateral_sweep_tables_keep_their_columns() {
             ],
             "f",
             "points.csv",
-            "index,freq_hz,direction,verdict,period,mle_per_s,section_period",
+            "index,freq_hz,direction,verdict,period,mle_per_s,section_period,settled_after",
         ),
     ] {
         ridechaos()

@@ -803,18 +803,21 @@ const METHOD: &str = "
   it the sweep found irregular motion where the period-1 orbit is still stable (coexisting
   attractors); an end with no bifurcation within a step is a jump between coexisting
   attractors or a bifurcation of another orbit.
-- The frequency response (figure 5) runs the paper's grid, 0.01-10 Hz in steps of 0.001 Hz,
-  up and down with the state continued. Each frequency is settled by a fixed window: 20
-  transient periods (at least 5 s) from the state left by the previous frequency, then 40
-  kept periods, with steps of at most 1/280 s. Its orbits are not confirmed by Newton
+- The frequency response (figure 5) runs the paper's grid, 0.01-10 Hz in steps of 0.001
+  Hz, up and down with the state continued. Each frequency starts from the state left by
+  the previous one and integrates its transient a period at a time until the section has
+  moved by at most 1e-6 of the motion's range over each of the last two periods (at least
+  2 periods, at most the fixed window: 20 periods, or 5 s where that is longer); a settled
+  frequency keeps 32 periods, the section points the period test needs, one that does not
+  settle keeps 40; steps are at most 1/280 s. Its orbits are not confirmed by Newton
   shooting (Newton at each of the 2 x 9,991 points would cost about 40 min on two cores):
   a frequency counts as period-k when its section repeats with period k within 0.1 % of
   the largest amplitude, which says the section repeats, not that a stable orbit is
-  confirmed. 20 transient periods do not let every orbit settle to the classifier's own,
-  tighter tolerance (1e-3 of the section's spread, at least 1e-5 of the motion's range),
-  and 41 section points are too few for the 0-1 test. A jump is a change of max |z| by
-  more than 5 % (and 1 mm) between neighbouring frequencies; jumps closer than 0.05 Hz are
-  grouped into one event, listed at its largest jump.
+  confirmed. At most 20 transient periods do not let every orbit settle to the
+  classifier's own, tighter tolerance (1e-3 of the section's spread, at least 1e-5 of the
+  motion's range), and at most 41 section points are too few for the 0-1 test. A jump is a
+  change of max |z| by more than 5 % (and 1 mm) between neighbouring frequencies; jumps
+  closer than 0.05 Hz are grouped into one event, listed at its largest jump.
 - Single cases (figures 3, 4, 9-15, 19) are computed in parallel by the sweep engine in
   independent mode: 300 transient and 200 kept periods (1000 kept for the Poincare maps,
   2000 measured periods for the running Lyapunov estimate); each classification measures
