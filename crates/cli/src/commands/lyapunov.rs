@@ -1,6 +1,6 @@
 //! `ridechaos lyapunov`: the maximal exponent (or the first K) with its running estimate.
 
-use anyhow::Result;
+use anyhow::{anyhow, Result};
 use clap::Args;
 use ridechaos_core::analysis::lyapunov::{
     exponents, max_exponent, max_exponent_two_trajectories, LyapunovSettings,
@@ -118,12 +118,23 @@ impl Analysis for Lyapunov<'_> {
             max_step: f64::INFINITY,
             seed: args.seed,
         };
-        let result = match args.spectrum {
-            Some(k) => exponents::<S, N, M>(&model.system, model.y0, k, &settings)?,
-            None => max_exponent(&model.system, model.y0, &settings)?,
+        let estimate = || match args.spectrum {
+            Some(k) => exponents::<S, N, M>(&model.system, model.y0, k, &settings),
+            None => max_exponent(&model.system, model.y0, &settings),
         };
-        // The exponents integrate a tangent state: the contact comes from the state alone.
-        let contact = model.contact_over_window();
+        // The exponents integrate a tangent state: the contact comes from the state alone,
+        // on another thread when there is one.
+        let (result, contact) = if model.setup.threads >= 2 {
+            std::thread::scope(|scope| {
+                let contact = scope.spawn(|| model.contact_over_window());
+                let result = estimate();
+                (result, contact.join())
+            })
+        } else {
+            (estimate(), Ok(model.contact_over_window()))
+        };
+        let result = result?;
+        let contact = contact.map_err(|_| anyhow!("the contact tally panicked"))?;
         let check = if args.check {
             Some(max_exponent_two_trajectories(
                 &model.system,
