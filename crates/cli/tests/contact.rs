@@ -1,18 +1,11 @@
 //! Tyre contact-loss statistics in the analyses' summaries and in the verdict sweeps' tables.
 
+mod common;
+
 use std::path::Path;
 
-use assert_cmd::Command;
+use common::{json_of, ridechaos};
 use serde_json::Value;
-
-fn ridechaos() -> Command {
-    Command::cargo_bin("ridechaos").unwrap()
-}
-
-fn json_of(cmd: &mut Command) -> Value {
-    let assert = cmd.assert().success();
-    serde_json::from_slice(&assert.get_output().stdout).unwrap()
-}
 
 fn text(path: impl AsRef<Path>) -> String {
     std::fs::read_to_string(path).unwrap()
@@ -359,4 +352,32 @@ fn unilateral_sweeps_resume_and_merge_with_their_contact_columns() {
         .assert()
         .success();
     assert_eq!(text(out("merged/points.csv")), whole);
+}
+
+#[test]
+fn lyapunov_gives_the_same_exponent_and_contact_on_one_thread_as_on_two() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("lyapunov_{threads}"));
+        let summary = json_of(
+            ridechaos()
+                .args([
+                    "lyapunov",
+                    "--tyre-contact",
+                    "unilateral",
+                    "--json",
+                    "--no-figure",
+                ])
+                .args(WINDOW)
+                .args(["--threads", threads, "--out"])
+                .arg(&out),
+        );
+        (summary, text(out.join("lyapunov.csv")))
+    };
+    let (one, one_csv) = run("1");
+    let (two, two_csv) = run("2");
+    assert!(one["contact"][0]["flights"].as_u64().unwrap() > 0);
+    assert_eq!(one["contact"], two["contact"]);
+    assert_eq!(one["mle_per_s"], two["mle_per_s"]);
+    assert_eq!(one_csv, two_csv);
 }
