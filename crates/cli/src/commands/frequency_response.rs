@@ -73,9 +73,10 @@ pub struct FrequencyResponseArgs {
     /// Least kept window per point in seconds.
     #[arg(long, value_name = "S", default_value_t = 2.0)]
     pub min_window_s: f64,
-    /// End each frequency's transient early, after n >= 2 periods, once every recorded
-    /// coordinate and its rate changed between the section points (n-2)T, (n-1)T and
-    /// (n-1)T, nT by at most this fraction of its range over that period; the transient
+    /// End each frequency's transient early, after n >= 2 periods, once the section point
+    /// moved from (n-2)T to (n-1)T and from (n-1)T to nT by at most this fraction of the
+    /// motion's range over that period (the largest change of any coordinate or rate, of
+    /// every coordinate, not only the recorded ones, against the largest range); the transient
     /// never exceeds the fixed one (--transient, --min-transient-s). A settled frequency
     /// keeps 2 periods (amplitude, and the period-1 section test over three section
     /// points); one that does not settle keeps the fixed window. points.csv then gains
