@@ -5,9 +5,8 @@ use anyhow::Result;
 use clap::Args;
 use ridechaos::continuation::ContinuationRequest;
 use ridechaos_core::periodic::Branch;
-use serde_json::{json, Value};
 
-use super::print_json;
+use super::print_json_run;
 use crate::args::{FigureArgs, SimArgs, SystemArgs};
 
 /// Options of `continuation`.
@@ -72,14 +71,7 @@ pub fn run(args: &ContinuationArgs) -> Result<()> {
     };
     let run = ridechaos::continuation::run(&sim, args.system.system, &request)?;
     if sim.json {
-        let mut summary = run.summary;
-        if let Value::Object(map) = &mut summary {
-            map.insert("elapsed_s".into(), json!(run.elapsed_s));
-            if let Some(p) = &run.out {
-                map.insert("out".into(), json!(p));
-            }
-        }
-        print_json(&summary);
+        print_json_run(run.summary, run.elapsed_s, run.out.as_deref());
     } else {
         print_summary(&run.branches, &args.param);
         if let Some(p) = &run.out {

@@ -57,6 +57,22 @@ pub fn run(cli: Cli) -> Result<()> {
 
 pub use ridechaos::output::print_json;
 
+/// Prints a command's JSON summary with `elapsed_s` and, when it wrote one, its output
+/// folder (`out`) added.
+pub fn print_json_run(
+    mut summary: serde_json::Value,
+    elapsed_s: f64,
+    out: Option<&std::path::Path>,
+) {
+    if let serde_json::Value::Object(map) = &mut summary {
+        map.insert("elapsed_s".into(), serde_json::json!(elapsed_s));
+        if let Some(p) = out {
+            map.insert("out".into(), serde_json::json!(p));
+        }
+    }
+    print_json(&summary);
+}
+
 /// Prints an analysis summary as JSON, with the vehicle's tyre law and contact statistics
 /// (`tyre_contact`, `contact`) added; a validation system's summary as it is.
 pub fn print_json_with_contact<S: ridechaos_core::Linearized<N>, const N: usize>(

@@ -5,9 +5,8 @@ use clap::Args;
 use ridechaos::defaults;
 use ridechaos::orbit::{orbit, OrbitRequest};
 use ridechaos_core::periodic::PeriodicOrbit;
-use serde_json::{json, Value};
 
-use super::print_json;
+use super::print_json_run;
 use crate::args::{SimArgs, SystemArgs};
 
 /// Options of `orbit`.
@@ -48,14 +47,7 @@ pub fn run(args: &OrbitArgs) -> Result<()> {
     };
     let run = orbit(&sim, args.system.system, request)?;
     if sim.json {
-        let mut summary = run.summary;
-        if let Value::Object(map) = &mut summary {
-            map.insert("elapsed_s".into(), json!(run.elapsed_s));
-            if let Some(p) = &run.out {
-                map.insert("out".into(), json!(p));
-            }
-        }
-        print_json(&summary);
+        print_json_run(run.summary, run.elapsed_s, run.out.as_deref());
     } else {
         print_summary(&run.orbit);
         if let Some(p) = &run.out {

@@ -70,15 +70,7 @@ pub(super) fn bifurcation(
     )?;
     let mut points = CsvWriter::create(
         output.file("points.csv")?,
-        &[
-            "index",
-            "param",
-            "verdict",
-            "period",
-            "mle_per_s",
-            "zero_one_k",
-            "distinct_points",
-        ],
+        &crate::sweep::bifurcation::POINTS_HEADER,
     )?;
     let mut series: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); coords.len()];
     let mut values = Vec::new();

@@ -18,9 +18,9 @@ use serde_json::{json, Value};
 
 use super::staged::{self, Stage, Staged, Watch};
 use super::{
-    check_distinct, check_param, check_points, file_spec, forcing_periods, identity_coords,
-    map_grid, optional_column, parallelism, param_label, parse_coords, period_val, read_table,
-    ExtraColumns, MapRequest,
+    check_distinct, check_param, check_points, file_spec, forcing_periods, grid_axis,
+    identity_coords, map_grid, optional_column, parallelism, param_label, parse_coords, period_val,
+    read_table, ExtraColumns, MapRequest,
 };
 use crate::limits::check_sweep_work;
 use crate::setup::{Setup, SimOptions};
@@ -192,17 +192,8 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
     let col = table.column_f64("col")?;
     let verdicts = table.column_text("verdict")?;
     let periods = optional_column(&table, "period")?;
-    let axis = |key: &str| -> Vec<f64> {
-        let g = &identity[key];
-        let (from, step) = (
-            g["from"].as_f64().unwrap_or(0.0),
-            g["step"].as_f64().unwrap_or(1.0),
-        );
-        let count = g["count"].as_u64().unwrap_or(0) as usize;
-        (0..count).map(|i| from + i as f64 * step).collect()
-    };
-    let y = axis("grid");
-    let x = axis("grid2");
+    let y = grid_axis(identity, "grid");
+    let x = grid_axis(identity, "grid2");
     let mut cells = vec![CATEGORIES.len(); x.len() * y.len()];
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     for r in 0..table.rows.len() {

@@ -373,6 +373,18 @@ impl ExtraColumns {
     }
 }
 
+/// The values of a grid recorded in a sweep identity under `key` (`{from, step, count}`),
+/// in grid order.
+pub fn grid_axis(identity: &Value, key: &str) -> Vec<f64> {
+    let g = &identity[key];
+    let (from, step) = (
+        g["from"].as_f64().unwrap_or(0.0),
+        g["step"].as_f64().unwrap_or(1.0),
+    );
+    let count = g["count"].as_u64().unwrap_or(0) as usize;
+    (0..count).map(|i| from + i as f64 * step).collect()
+}
+
 /// The period column of a verdict: the period, empty when not periodic.
 pub fn period_val(outcome: &PointOutcome) -> Val {
     Val::opt(outcome.period.map(|k| k as f64))

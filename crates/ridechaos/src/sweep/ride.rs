@@ -22,8 +22,8 @@ use serde_json::{json, Value};
 
 use super::staged::{self, Stage, Staged, Watch};
 use super::{
-    build_grid, check_distinct, file_spec, map_grid, names, parallelism, param_label, read_table,
-    LineRequest, MapRequest,
+    build_grid, check_distinct, file_spec, grid_axis, map_grid, names, parallelism, param_label,
+    read_table, LineRequest, MapRequest,
 };
 use crate::bad_input;
 use crate::setup::{Setup, SimOptions};
@@ -410,16 +410,7 @@ pub fn write_map_summary(dir: &Path, identity: &Value) -> Result<Value> {
     let row = table.column_f64("row")?;
     let col = table.column_f64("col")?;
     let first = table.column_text(&metrics[0])?;
-    let axis = |key: &str| -> Vec<f64> {
-        let g = &identity[key];
-        let (from, step) = (
-            g["from"].as_f64().unwrap_or(0.0),
-            g["step"].as_f64().unwrap_or(1.0),
-        );
-        let count = g["count"].as_u64().unwrap_or(0) as usize;
-        (0..count).map(|i| from + i as f64 * step).collect()
-    };
-    let (y, x) = (axis("grid"), axis("grid2"));
+    let (y, x) = (grid_axis(identity, "grid"), grid_axis(identity, "grid2"));
     let mut cells = vec![f64::NAN; x.len() * y.len()];
     for r in 0..table.rows.len() {
         let (i, j) = (row[r] as usize, col[r] as usize);
