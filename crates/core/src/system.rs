@@ -52,6 +52,20 @@ pub trait Linearized<const N: usize>: System<State = [f64; N]> {
         }
         self.rhs(t, y)
     }
+
+    /// [`Linearized::rhs_and_jvps`] with `f` written into `f_out`; override to avoid the
+    /// copy of a returned state on the hot path.
+    #[inline]
+    fn rhs_and_jvps_into(
+        &self,
+        t: f64,
+        y: &[f64; N],
+        vs: &[[f64; N]],
+        f_out: &mut [f64; N],
+        out: &mut [[f64; N]],
+    ) {
+        *f_out = self.rhs_and_jvps(t, y, vs, out);
+    }
 }
 
 /// The variational system: a trajectory of `system` with `vectors` tangent vectors
@@ -85,6 +99,19 @@ impl<S: Linearized<N>, const N: usize, const M: usize> System for Variational<'_
             .system
             .rhs_and_jvps(t, &y.0[0], &y.0[1..=k], &mut tail[..k]);
         out
+    }
+
+    /// As [`System::rhs`], written in place (a returned state of `M` rows would be copied).
+    #[inline]
+    fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
+        let (head, tail) = out.0.split_at_mut(1);
+        let k = self.vectors;
+        let (carried, unused) = tail.split_at_mut(k);
+        self.system
+            .rhs_and_jvps_into(t, &y.0[0], &y.0[1..=k], &mut head[0], carried);
+        for row in unused {
+            *row = [0.0; N];
+        }
     }
 
     fn dim(&self) -> usize {

@@ -970,3 +970,127 @@ fn batched_independent_points_give_the_unbatched_records() {
         assert_eq!(indices(&sink.records), (0..25).collect::<Vec<_>>());
     }
 }
+
+/// [`Jittery`] with its output left to deferred work that sleeps (so that it is slower than
+/// the chain), logging the thread that finished each point.
+struct Deferring {
+    fail_at: Option<usize>,
+    finishers: std::sync::Mutex<Vec<std::thread::ThreadId>>,
+}
+
+impl Deferring {
+    fn new(fail_at: Option<usize>) -> Self {
+        Deferring {
+            fail_at,
+            finishers: Default::default(),
+        }
+    }
+}
+
+impl PointTask for Deferring {
+    type State = f64;
+    type Output = SineOut;
+    type Error = Failure;
+    fn run(&self, p: &Point, start: &f64) -> Result<(SineOut, f64), Failure> {
+        let (rest, end) = self.advance(p, start)?;
+        Ok((rest(), end))
+    }
+    fn advance<'a>(
+        &'a self,
+        p: &Point,
+        start: &f64,
+    ) -> Result<(ridechaos_core::sweep::Deferred<'a, SineOut>, f64), Failure>
+    where
+        SineOut: 'a,
+    {
+        if self.fail_at == Some(p.index) {
+            return Err(Failure { index: p.index });
+        }
+        let (p, start) = (*p, *start);
+        let rest = move || {
+            std::thread::sleep(Duration::from_micros(
+                300 + ((p.index * 7919) % 11) as u64 * 60,
+            ));
+            self.finishers
+                .lock()
+                .unwrap()
+                .push(std::thread::current().id());
+            Sine.run(&p, &start).unwrap().0
+        };
+        Ok((Box::new(rest), p.value))
+    }
+    fn defers(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn deferred_work_of_a_continuation_gives_the_records_of_one_thread() {
+    let sweep = Sweep::new(sine_grid(), Direction::Down, SweepMode::Continuation);
+    let whole = run_all(&sweep, &Sine, 3.0);
+    for threads in [1, 2, 4] {
+        let sweep = sweep.with_parallelism(Parallelism::new(threads).unwrap());
+        let task = Deferring::new(None);
+        let mut sink = Checked::new(sweep.order());
+        let mut seen = Vec::new();
+        let mut progress = |done: usize, _: usize| seen.push(done);
+        sweep
+            .run(&task, &3.0, &RunControl::new(), &mut sink, &mut progress)
+            .unwrap();
+        assert_eq!(sink.records, whole, "{threads} threads");
+        assert_eq!(seen, (1..=61).collect::<Vec<_>>());
+        // With spare threads, some points are finished off the chain's thread.
+        let mut finishers = task.finishers.lock().unwrap().clone();
+        finishers.sort_by_key(|id| format!("{id:?}"));
+        finishers.dedup();
+        if threads > 1 {
+            assert!(finishers.len() > 1, "{threads} threads: work was not lent");
+        } else {
+            assert_eq!(finishers.len(), 1);
+        }
+
+        // Cancelled after 10 records and resumed; limited and resumed.
+        let flag = AtomicBool::new(false);
+        let mut sink = Checked::new(sweep.order());
+        sink.cancel_after = Some((10, &flag));
+        let control = RunControl {
+            cancel: Some(&flag),
+            ..RunControl::new()
+        };
+        let report = sweep
+            .run(&task, &3.0, &control, &mut sink, &mut ())
+            .unwrap();
+        assert!(report.completed >= 10);
+        assert_eq!(sink.records[..], whole[..report.completed]);
+        let control = RunControl {
+            resume: Some(report.resume),
+            max_points: Some(20),
+            ..RunControl::new()
+        };
+        let mut rest = Collect::new();
+        let report = sweep
+            .run(&task, &3.0, &control, &mut rest, &mut ())
+            .unwrap();
+        assert_eq!(report.stop, StopReason::LimitReached);
+        let resume = RunControl {
+            resume: Some(report.resume),
+            ..RunControl::new()
+        };
+        sink.records.extend(rest.records);
+        let mut last = Collect::new();
+        sweep.run(&task, &3.0, &resume, &mut last, &mut ()).unwrap();
+        sink.records.extend(last.records);
+        assert_eq!(sink.records, whole);
+
+        // A failing point: every point before it is recorded, none after.
+        let failing = Deferring::new(Some(25));
+        let up = Sweep::new(sine_grid(), Direction::Up, SweepMode::Continuation)
+            .with_parallelism(Parallelism::new(threads).unwrap());
+        let mut sink = Checked::new(up.order());
+        match up.run(&failing, &0.0, &RunControl::new(), &mut sink, &mut ()) {
+            Err(SweepError::Task { index, .. }) => assert_eq!(index, 25),
+            other => panic!("unexpected {other:?}"),
+        }
+        assert_eq!(indices(&sink.records), (0..25).collect::<Vec<_>>());
+    }
+}

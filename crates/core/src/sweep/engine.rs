@@ -1,9 +1,9 @@
 //! The sweep engine: runs a [`PointTask`] over a visiting order, in chains that carry the
 //! state, and streams the results to a [`SweepSink`] in visiting order.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{mpsc, Mutex};
+use std::sync::{mpsc, Condvar, Mutex};
 
 use thiserror::Error;
 
@@ -53,6 +53,29 @@ pub trait PointTask<P = super::Point>: Sync {
         start: &Self::State,
     ) -> Result<(Self::Output, Self::State), Self::Error>;
 
+    /// Compute `point` from `start` as far as its end state, and return the rest of its
+    /// output (its classification, say) as work that another thread may finish while the
+    /// chain goes on to the next point. Running the returned [`Deferred`] must give what
+    /// [`PointTask::run`] gives. The default does everything at once.
+    #[allow(clippy::type_complexity)]
+    fn advance<'a>(
+        &'a self,
+        point: &P,
+        start: &Self::State,
+    ) -> Result<(Deferred<'a, Self::Output>, Self::State), Self::Error>
+    where
+        Self::Output: 'a,
+    {
+        let (output, state) = self.run(point, start)?;
+        Ok((Box::new(move || output), state))
+    }
+
+    /// Whether [`PointTask::advance`] leaves work behind, so that a sweep whose chains are
+    /// fewer than its threads lends the spare threads to that work.
+    fn defers(&self) -> bool {
+        false
+    }
+
     /// How many points [`PointTask::run_batch`] takes at once when the points do not carry
     /// the state (independent mode); 1 computes them one by one.
     fn batch_size(&self) -> usize {
@@ -71,6 +94,9 @@ pub trait PointTask<P = super::Point>: Sync {
         points.iter().map(|p| self.run(p, start)).collect()
     }
 }
+
+/// The rest of a point's output once its end state is known: see [`PointTask::advance`].
+pub type Deferred<'a, O> = Box<dyn FnOnce() -> O + Send + 'a>;
 
 /// Receives every finished point, strictly in visiting order, whatever the thread count.
 ///
@@ -346,6 +372,72 @@ impl<L: Layout, O, S, E, K: SweepSink<L::Point, O, S>, G: Progress> Recorder<'_,
     }
 }
 
+/// Deferred work of chain points, taken oldest first by whichever worker is free: the
+/// workers whose chains are done, and a chain's own worker when the backlog is full (so
+/// the backlog stays short and points are recorded soon after they are advanced).
+struct Backlog<'a, O, S> {
+    state: Mutex<BacklogState<'a, O, S>>,
+    changed: Condvar,
+    /// Entries beyond which a chain's worker finishes the oldest itself.
+    limit: usize,
+}
+
+struct BacklogState<'a, O, S> {
+    queue: VecDeque<(usize, Deferred<'a, O>, S)>,
+    /// Workers that may still add entries.
+    producers: usize,
+}
+
+impl<'a, O, S> Backlog<'a, O, S> {
+    fn new(producers: usize, limit: usize) -> Self {
+        Backlog {
+            state: Mutex::new(BacklogState {
+                queue: VecDeque::new(),
+                producers,
+            }),
+            changed: Condvar::new(),
+            limit: limit.max(1),
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, BacklogState<'a, O, S>> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Add an entry; returns the oldest one for the caller to finish when the backlog is
+    /// full.
+    fn push(&self, entry: (usize, Deferred<'a, O>, S)) -> Option<(usize, Deferred<'a, O>, S)> {
+        let mut state = self.lock();
+        state.queue.push_back(entry);
+        let overflow = (state.queue.len() > self.limit)
+            .then(|| state.queue.pop_front())
+            .flatten();
+        drop(state);
+        self.changed.notify_one();
+        overflow
+    }
+
+    /// A producer adds no more entries.
+    fn producer_done(&self) {
+        self.lock().producers -= 1;
+        self.changed.notify_all();
+    }
+
+    /// The oldest entry, waiting while producers remain; `None` once everything is taken.
+    fn take(&self) -> Option<(usize, Deferred<'a, O>, S)> {
+        let mut state = self.lock();
+        loop {
+            if let Some(entry) = state.queue.pop_front() {
+                return Some(entry);
+            }
+            if state.producers == 0 {
+                return None;
+            }
+            state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+        }
+    }
+}
+
 /// Shared by the workers: which chain is next, when to stop.
 struct Work<'a, L, S> {
     layout: &'a L,
@@ -372,9 +464,15 @@ impl<L: Layout, S: Clone> Work<'_, L, S> {
 
     /// Claim chains one after the other and run their points, handing each result to `emit`
     /// (which returns `false` when the sweep must stop).
-    fn work<T>(&self, task: &T, initial: &S, emit: &mut Emit<'_, T::Output, S, T::Error>)
-    where
+    fn work<'t, T>(
+        &self,
+        task: &'t T,
+        initial: &S,
+        backlog: Option<&Backlog<'t, T::Output, S>>,
+        emit: &mut Emit<'_, T::Output, S, T::Error>,
+    ) where
         T: PointTask<L::Point, State = S>,
+        T::Output: 't,
     {
         let len = self.layout.chain_len();
         let total = self.layout.total();
@@ -433,6 +531,24 @@ impl<L: Layout, S: Clone> Work<'_, L, S> {
                     return;
                 }
                 let point = self.layout.point(position);
+                if let Some(backlog) = backlog {
+                    match task.advance(&point, &state) {
+                        Ok((rest, end_state)) => {
+                            state = end_state.clone();
+                            if let Some(oldest) = backlog.push((position, rest, end_state)) {
+                                if !self.finish(oldest, emit) {
+                                    return;
+                                }
+                            }
+                        }
+                        Err(error) => {
+                            self.failed_at.fetch_min(position, Ordering::Relaxed);
+                            emit(position, Err(error));
+                            return;
+                        }
+                    }
+                    continue;
+                }
                 match task.run(&point, &state) {
                     Ok((output, end_state)) => {
                         state = end_state.clone();
@@ -449,6 +565,25 @@ impl<L: Layout, S: Clone> Work<'_, L, S> {
                 }
             }
         }
+    }
+}
+
+impl<L: Layout, S: Clone> Work<'_, L, S> {
+    /// Finish one deferred point and hand it to `emit`; `false` once the sweep must stop
+    /// (a halted sweep drops the work: points in flight need not be recorded).
+    fn finish<O, E>(
+        &self,
+        (position, rest, end_state): (usize, Deferred<'_, O>, S),
+        emit: &mut Emit<'_, O, S, E>,
+    ) -> bool {
+        if self.halted() {
+            return false;
+        }
+        if !emit(position, Ok((rest(), end_state))) {
+            self.abort.store(true, Ordering::Relaxed);
+            return false;
+        }
+        true
     }
 }
 
@@ -505,9 +640,16 @@ where
     };
 
     let chains = limit.div_ceil(len).saturating_sub(done / len);
-    let threads = parallelism.threads().min(chains.max(1));
+    // Spare threads finish the deferred work of chains that carry the state.
+    let defers = task.defers() && len > 1;
+    let threads = if defers {
+        parallelism.threads()
+    } else {
+        parallelism.threads().min(chains.max(1))
+    };
+    let backlog = (defers && threads > 1).then(|| Backlog::new(threads, 2 * threads));
     if threads <= 1 {
-        work.work(task, initial, &mut |position, result| {
+        work.work(task, initial, None, &mut |position, result| {
             recorder.accept(position, result)
         });
     } else {
@@ -521,10 +663,18 @@ where
                 let tx = tx.clone();
                 let work = &work;
                 let initial = initial.clone();
+                let backlog = backlog.as_ref();
                 scope.spawn(move |_| {
-                    work.work(task, &initial, &mut |position, result| {
-                        tx.send((position, result)).is_ok()
-                    });
+                    let mut emit = |position, result| tx.send((position, result)).is_ok();
+                    work.work(task, &initial, backlog, &mut emit);
+                    if let Some(backlog) = backlog {
+                        backlog.producer_done();
+                        while let Some(entry) = backlog.take() {
+                            if !work.finish(entry, &mut emit) {
+                                break;
+                            }
+                        }
+                    }
                 });
             }
             drop(tx);

@@ -67,8 +67,8 @@ mod point;
 mod shard;
 
 pub use engine::{
-    Collect, Indexed, PointTask, Progress, Record, Resume, RunControl, StopReason, SweepError,
-    SweepOutcome, SweepReport, SweepSink,
+    Collect, Deferred, Indexed, PointTask, Progress, Record, Resume, RunControl, StopReason,
+    SweepError, SweepOutcome, SweepReport, SweepSink,
 };
 pub use grid::{Direction, Grid, Grid2, GridError, GridOptions, END_POINT_TOLERANCE};
 pub use jumps::{HysteresisBand, Jump, ResponseFeatures, Threshold};

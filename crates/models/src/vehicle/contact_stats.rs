@@ -6,6 +6,7 @@ use ridechaos_core::observe::{Control, Observer};
 use ridechaos_core::State;
 use serde::Serialize;
 
+use super::contact::TyreContact;
 use super::model::{FullVehicle, VehicleState};
 use super::ride::CORNER_NAMES;
 use super::road::Road;
@@ -109,11 +110,14 @@ impl<'a, R: Road> ContactTally<'a, R> {
     /// Counts a step of duration `h` (s) ending at `(t, y)`.
     pub fn count(&mut self, h: f64, t: f64, y: &VehicleState) {
         self.observed_s += h;
-        for (j, r) in self.vehicle.corner_readings(t, y).iter().enumerate() {
-            if r.airborne || r.tyre_load < 0.0 {
+        // The signs of the tyre loads of `corner_readings`, without its other readings.
+        let unilateral = self.vehicle.tyre_contact() == TyreContact::Unilateral;
+        for (j, force) in self.vehicle.tyre_forces(t, y).into_iter().enumerate() {
+            let airborne = unilateral && force >= 0.0;
+            if airborne || -force < 0.0 {
                 self.tension_s[j] += h;
             }
-            if r.airborne {
+            if airborne {
                 self.airborne_s[j] += h;
                 if !self.in_flight[j] {
                     self.in_flight[j] = true;

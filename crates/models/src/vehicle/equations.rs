@@ -163,20 +163,37 @@ impl<T: Lane> Coefficients<T> {
         out: &mut [T; STATE_LEN],
         factors: Option<&mut Factors<T>>,
     ) {
-        // One copy per seat count: every index is then a constant.
-        match self.seats {
-            0 => self.evaluate_with_seats::<0>(road_height, road_rate, y, out, factors),
-            1 => self.evaluate_with_seats::<1>(road_height, road_rate, y, out, factors),
-            2 => self.evaluate_with_seats::<2>(road_height, road_rate, y, out, factors),
-            3 => self.evaluate_with_seats::<3>(road_height, road_rate, y, out, factors),
-            _ => self.evaluate_with_seats::<4>(road_height, road_rate, y, out, factors),
+        // One copy per seat count (every index is then a constant), and one for the paper's
+        // spring laws (x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres: no dispatch per corner).
+        const PAPER: ([Power; 4], [Power; 4]) = ([Power::OneAndHalf; 4], [Power::OneAndQuarter; 4]);
+        if (self.suspension_power, self.tyre_power) == PAPER {
+            let (s, t) = PAPER;
+            match self.seats {
+                0 => self.evaluate_with_seats::<0>(s, t, road_height, road_rate, y, out, factors),
+                1 => self.evaluate_with_seats::<1>(s, t, road_height, road_rate, y, out, factors),
+                2 => self.evaluate_with_seats::<2>(s, t, road_height, road_rate, y, out, factors),
+                3 => self.evaluate_with_seats::<3>(s, t, road_height, road_rate, y, out, factors),
+                _ => self.evaluate_with_seats::<4>(s, t, road_height, road_rate, y, out, factors),
+            }
+        } else {
+            let (s, t) = (self.suspension_power, self.tyre_power);
+            match self.seats {
+                0 => self.evaluate_with_seats::<0>(s, t, road_height, road_rate, y, out, factors),
+                1 => self.evaluate_with_seats::<1>(s, t, road_height, road_rate, y, out, factors),
+                2 => self.evaluate_with_seats::<2>(s, t, road_height, road_rate, y, out, factors),
+                3 => self.evaluate_with_seats::<3>(s, t, road_height, road_rate, y, out, factors),
+                _ => self.evaluate_with_seats::<4>(s, t, road_height, road_rate, y, out, factors),
+            }
         }
     }
 
     /// The right-hand side for `NP` occupied seats, recording into `factors` if given.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn evaluate_with_seats<const NP: usize>(
         &self,
+        suspension_power: [Power; 4],
+        tyre_power: [Power; 4],
         road_height: &[T; 4],
         road_rate: &[T; 4],
         y: &[T; STATE_LEN],
@@ -221,27 +238,27 @@ impl<T: Lane> Coefficients<T> {
             let damping = extension_rate
                 .select_nonnegative(self.damping_rebound[j], self.damping_compression[j]);
             let extension = disp - q[3 + j] - self.suspension_deflection[j];
-            let suspension = signed_pow(self.suspension_power[j], extension)
+            let suspension = signed_pow(suspension_power[j], extension)
                 * self.suspension_coefficient[j]
                 + extension_rate * damping;
             heave = heave - suspension;
             roll = roll - suspension * self.corner_y[j];
             pitch = pitch + suspension * self.corner_x[j];
             let tyre_extension = q[3 + j] - road_height[j] - self.tyre_deflection[j];
-            let spring_damper = signed_pow(self.tyre_power[j], tyre_extension)
+            let spring_damper = signed_pow(tyre_power[j], tyre_extension)
                 * self.tyre_coefficient[j]
                 + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
             let tyre = transmitted(self.tyre_contact, spring_damper, spring_damper);
             wheel_acc[j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
             if let Some(f) = factors.as_deref_mut() {
-                f.suspension_stiffness[j] = signed_pow_slope(self.suspension_power[j], extension)
+                f.suspension_stiffness[j] = signed_pow_slope(suspension_power[j], extension)
                     * self.suspension_coefficient[j];
                 f.suspension_damping[j] = damping;
                 let law = self.tyre_contact;
                 f.tyre_stiffness[j] = transmitted(
                     law,
                     spring_damper,
-                    signed_pow_slope(self.tyre_power[j], tyre_extension) * self.tyre_coefficient[j],
+                    signed_pow_slope(tyre_power[j], tyre_extension) * self.tyre_coefficient[j],
                 );
                 f.tyre_damping[j] = transmitted(law, spring_damper, self.tyre_damping[j]);
             }

@@ -506,25 +506,35 @@ impl<R: Road> FullVehicle<R> {
     /// `(t, y)`, by the same force laws as the right-hand side.
     pub fn corner_readings(&self, t: f64, y: &VehicleState) -> [CornerReading; 4] {
         let np = self.passengers.len();
+        let (z_s, phi, theta) = (y[np], y[np + 1], y[np + 2]);
+        let tyres = self.tyre_forces(t, y);
+        std::array::from_fn(|j| {
+            let c = &self.corners[j];
+            CornerReading {
+                tyre_load: -tyres[j],
+                static_tyre_load: c.tyre.coefficient
+                    * c.tyre.static_deflection.powf(c.tyre.exponent),
+                suspension_travel: z_s + phi.sin() * c.y - theta.sin() * c.x - y[np + 3 + j],
+                airborne: self.tyre_contact == TyreContact::Unilateral && tyres[j] >= 0.0,
+            }
+        })
+    }
+
+    /// The force (N, positive pulling the wheel down) each tyre transmits at `(t, y)`, fl,
+    /// fr, rl, rr: the tyre loads of [`Self::corner_readings`] with their sign reversed.
+    #[inline]
+    pub(super) fn tyre_forces(&self, t: f64, y: &VehicleState) -> [f64; 4] {
+        let np = self.passengers.len();
         let dof = self.dof;
         let road = self.road.inputs(t);
-        let (z_s, phi, theta) = (y[np], y[np + 1], y[np + 2]);
-        let mut out = [CornerReading::default(); 4];
-        for (j, (c, reading)) in self.corners.iter().zip(out.iter_mut()).enumerate() {
+        std::array::from_fn(|j| {
+            let c = &self.corners[j];
             let iu = np + 3 + j;
-            let tyre = self.tyre_contact.transmitted(
+            self.tyre_contact.transmitted(
                 c.tyre.force(y[iu] - road.height[j])
                     + (y[dof + iu] - road.rate[j]) * c.tyre_damping,
-            );
-            let static_load = c.tyre.coefficient * c.tyre.static_deflection.powf(c.tyre.exponent);
-            *reading = CornerReading {
-                tyre_load: -tyre,
-                static_tyre_load: static_load,
-                suspension_travel: z_s + phi.sin() * c.y - theta.sin() * c.x - y[iu],
-                airborne: self.tyre_contact == TyreContact::Unilateral && tyre >= 0.0,
-            };
-        }
-        out
+            )
+        })
     }
 
     /// Total mechanical energy (J): kinetic energy plus the potentials of every spring
@@ -649,12 +659,28 @@ impl<R: Road> Linearized<STATE_LEN> for FullVehicle<R> {
         vs: &[VehicleState],
         out: &mut [VehicleState],
     ) -> VehicleState {
-        if vs.is_empty() {
-            return self.rhs(t, y);
-        }
-        let (f, linearization) = self.linearize(t, y);
-        linearization.jvps(vs, out);
+        let mut f = [0.0; STATE_LEN];
+        self.rhs_and_jvps_into(t, y, vs, &mut f, out);
         f
+    }
+
+    #[inline]
+    fn rhs_and_jvps_into(
+        &self,
+        t: f64,
+        y: &VehicleState,
+        vs: &[VehicleState],
+        f_out: &mut VehicleState,
+        out: &mut [VehicleState],
+    ) {
+        if vs.is_empty() {
+            return self.rhs_into(t, y, f_out);
+        }
+        let road = self.road_inputs(t);
+        let mut factors = Factors::default();
+        self.coefficients
+            .linearize_into(&road.height, &road.rate, y, f_out, &mut factors);
+        VehicleLinearization::new(&self.coefficients, factors).jvps(vs, out);
     }
 }
 

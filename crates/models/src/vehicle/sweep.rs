@@ -6,7 +6,9 @@ use ridechaos_core::analysis::classify::{
     classify_trajectory, Classification, ClassifySettings, Indicators, Verdict,
 };
 use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Trajectory, Window};
-use ridechaos_core::sweep::{Cell as MapCell, Point, PointOutcome, PointSettings, PointTask};
+use ridechaos_core::sweep::{
+    Cell as MapCell, Deferred, Point, PointOutcome, PointSettings, PointTask,
+};
 use ridechaos_core::{IntegrationError, System};
 
 use super::contact_stats::{contact_column_names, contact_columns, ContactTally};
@@ -147,6 +149,18 @@ impl VehicleTask {
         values: &[f64],
         start: &VehicleState,
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
+        let (rest, end) = self.advance(values, start)?;
+        Ok((rest(), end))
+    }
+
+    /// Simulate at `values` (one per swept name) from `start`: the end state (the rest state
+    /// when the simulation diverged), and the classification still to do, which another
+    /// thread may run while a continuation goes on from that state.
+    pub fn advance(
+        &self,
+        values: &[f64],
+        start: &VehicleState,
+    ) -> Result<(Deferred<'_, PointOutcome>, VehicleState), ParamError> {
         let vehicle = self.vehicle(values)?;
         let window = self.window(&vehicle);
         let integrator = &self.settings.integrator;
@@ -154,19 +168,31 @@ impl VehicleTask {
             let mut tally = ContactTally::new(&vehicle);
             let trajectory =
                 simulate_from_observed(&vehicle, integrator, 0.0, *start, &window, &mut tally);
-            let (mut outcome, end) = self.outcome(&vehicle, &window, trajectory);
-            if outcome.verdict != Verdict::Diverged {
-                outcome.extra = contact_columns(&tally.stats());
-            }
-            return Ok((outcome, end));
+            let stats = tally.stats();
+            let end = end_state(&trajectory);
+            let rest = move || {
+                let mut outcome = self.outcome(&vehicle, &window, trajectory);
+                if outcome.verdict != Verdict::Diverged {
+                    outcome.extra = contact_columns(&stats);
+                }
+                outcome
+            };
+            return Ok((Box::new(rest), end));
         }
         let Some(settling) = self.settling else {
             let trajectory = simulate_from(&vehicle, integrator, 0.0, *start, &window);
-            return Ok(self.outcome(&vehicle, &window, trajectory));
+            let end = end_state(&trajectory);
+            return Ok((
+                Box::new(move || self.outcome(&vehicle, &window, trajectory)),
+                end,
+            ));
         };
         let (state, transient) = match self.settle(&vehicle, &window, &settling, *start) {
             Ok(settled) => settled,
-            Err(e) => return Ok(self.outcome(&vehicle, &window, Err(e))),
+            Err(e) => {
+                let rest = move || self.outcome(&vehicle, &window, Err(e));
+                return Ok((Box::new(rest), [0.0; STATE_LEN]));
+            }
         };
         let kept = if transient < window.transient_periods {
             settling.kept_periods
@@ -179,11 +205,15 @@ impl VehicleTask {
             ..window
         };
         let trajectory = simulate_from(&vehicle, integrator, 0.0, state, &kept_window);
-        let (mut outcome, last) = self.outcome(&vehicle, &kept_window, trajectory);
-        if outcome.verdict != Verdict::Diverged {
-            outcome.settled_after = Some(transient);
-        }
-        Ok((outcome, last))
+        let end = end_state(&trajectory);
+        let rest = move || {
+            let mut outcome = self.outcome(&vehicle, &kept_window, trajectory);
+            if outcome.verdict != Verdict::Diverged {
+                outcome.settled_after = Some(transient);
+            }
+            outcome
+        };
+        Ok((Box::new(rest), end))
     }
 
     /// Integrate the transient of `window` from `start` period by period until the section
@@ -266,7 +296,8 @@ impl VehicleTask {
                 LaneWidth::native(),
             );
             for (vehicle, trajectory) in group.iter().zip(trajectories) {
-                results.push(Ok(self.outcome(vehicle, &window, trajectory)));
+                let end = end_state(&trajectory);
+                results.push(Ok((self.outcome(vehicle, &window, trajectory), end)));
             }
             next = end;
         }
@@ -289,9 +320,9 @@ impl VehicleTask {
         vehicle: &Vehicle,
         window: &Window,
         trajectory: Result<Trajectory<VehicleState>, IntegrationError>,
-    ) -> (PointOutcome, VehicleState) {
+    ) -> PointOutcome {
         let integrator = &self.settings.integrator;
-        let diverged = || (PointOutcome::diverged(self.coords.len()), [0.0; STATE_LEN]);
+        let diverged = || PointOutcome::diverged(self.coords.len());
         let trajectory = match trajectory {
             Ok(t) => t,
             Err(_) => return diverged(),
@@ -333,7 +364,7 @@ impl VehicleTask {
                     .max(trajectory.min_state[k.index].abs())
             })
             .collect();
-        let outcome = PointOutcome {
+        PointOutcome {
             verdict: c.verdict,
             period: c.period,
             mle_per_s: c.mle_per_s,
@@ -344,8 +375,17 @@ impl VehicleTask {
             amplitude,
             extra: Vec::new(),
             settled_after: None,
-        };
-        (outcome, trajectory.final_state)
+        }
+    }
+}
+
+/// Where a continuation goes on after a point: the end of its trajectory, or the rest state
+/// when it diverged. (A point whose trajectory stayed bounded but whose classification
+/// diverged, in the exponent's longer run, still hands on its trajectory's end.)
+fn end_state(trajectory: &Result<Trajectory<VehicleState>, IntegrationError>) -> VehicleState {
+    match trajectory {
+        Ok(t) => t.final_state,
+        Err(_) => [0.0; STATE_LEN],
     }
 }
 
@@ -360,6 +400,21 @@ impl PointTask<Point> for VehicleTask {
         start: &VehicleState,
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
         self.compute(&[point.value], start)
+    }
+
+    fn advance<'a>(
+        &'a self,
+        point: &Point,
+        start: &VehicleState,
+    ) -> Result<(Deferred<'a, PointOutcome>, VehicleState), ParamError>
+    where
+        PointOutcome: 'a,
+    {
+        VehicleTask::advance(self, &[point.value], start)
+    }
+
+    fn defers(&self) -> bool {
+        true
     }
 
     fn batch_size(&self) -> usize {
@@ -387,6 +442,21 @@ impl PointTask<MapCell> for VehicleTask {
         start: &VehicleState,
     ) -> Result<(PointOutcome, VehicleState), ParamError> {
         self.compute(&[cell.row_value, cell.col_value], start)
+    }
+
+    fn advance<'a>(
+        &'a self,
+        cell: &MapCell,
+        start: &VehicleState,
+    ) -> Result<(Deferred<'a, PointOutcome>, VehicleState), ParamError>
+    where
+        PointOutcome: 'a,
+    {
+        VehicleTask::advance(self, &[cell.row_value, cell.col_value], start)
+    }
+
+    fn defers(&self) -> bool {
+        true
     }
 
     fn batch_size(&self) -> usize {

@@ -72,13 +72,14 @@ impl<'a> VehicleLinearization<'a> {
 
     fn jvps_with_seats<const NP: usize>(&self, vs: &[VehicleState], out: &mut [VehicleState]) {
         for (v, o) in vs.iter().zip(out) {
-            *o = self.jvp_with_seats::<NP>(v);
+            self.jvp_with_seats::<NP>(v, o);
         }
     }
 
-    /// The derivative of the right-hand side in `equations.rs` along `d`, term by term.
+    /// The derivative of the right-hand side in `equations.rs` along `d`, term by term,
+    /// written into `out` (every slot).
     #[inline(always)]
-    fn jvp_with_seats<const NP: usize>(&self, d: &VehicleState) -> VehicleState {
+    fn jvp_with_seats<const NP: usize>(&self, d: &VehicleState, out: &mut VehicleState) {
         let c = self.coefficients;
         let f = &self.factors;
         let dof = 7 + NP;
@@ -94,7 +95,7 @@ impl<'a> VehicleLinearization<'a> {
                 dv[0] + d_roll_rate * y - d_pitch_rate * x,
             )
         };
-        let mut out = [0.0; STATE_LEN];
+        *out = [0.0; STATE_LEN];
         let (mut heave, mut roll, mut pitch) = (0.0, 0.0, 0.0);
         for s in 0..NP {
             let (disp, vel) = point(c.seat_x[s], c.seat_y[s]);
@@ -119,6 +120,5 @@ impl<'a> VehicleLinearization<'a> {
         out[dof + NP] = heave * c.inv_m_s;
         out[dof + NP + 1] = (roll * f.cos_phi + f.roll_moment_by_roll * dq[1]) * c.inv_i_phi;
         out[dof + NP + 2] = (pitch * f.cos_theta + f.pitch_moment_by_pitch * dq[2]) * c.inv_i_theta;
-        out
     }
 }
