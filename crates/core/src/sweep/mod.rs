@@ -11,7 +11,9 @@
 //! - Grids are index-based: `p_i = from + i * step` ([`Grid`]); an up sweep visits
 //!   `i = 0 .. count`, a down sweep `count - 1 .. 0` ([`Direction`]).
 //! - [`SweepMode::Continuation`] starts each point from the end state of the point visited
-//!   before it (the first from the initial state) and is sequential;
+//!   before it (the first from the initial state) and is sequential, except for the work a
+//!   task leaves after each end state ([`PointTask::advance`]), which the spare threads
+//!   finish while the chain goes on;
 //!   [`SweepMode::Independent`] starts every point from the initial state and runs points on
 //!   a local pool of [`Parallelism::threads`] workers. Records never depend on the thread
 //!   count: points finished ahead of an earlier unfinished one wait in memory until it is
