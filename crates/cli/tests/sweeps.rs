@@ -178,6 +178,36 @@ fn thread_count_does_not_change_the_bytes() {
 }
 
 #[test]
+fn a_continuation_classified_on_spare_threads_gives_the_bytes_of_one_thread() {
+    // Newton and the exponent of each point run beside the chain with two threads.
+    let t = tmp();
+    let (one, two) = (t.path().join("one"), t.path().join("two"));
+    let args = ["--mode", "continuation", "--lyapunov"];
+    k_b_sweep(&one, &[&args[..], &["--threads", "1"]].concat())
+        .assert()
+        .success();
+    k_b_sweep(&two, &[&args[..], &["--threads", "2"]].concat())
+        .assert()
+        .success();
+    for name in ["bifurcation.csv", "points.csv"] {
+        assert_eq!(read(one.join(name)), read(two.join(name)), "{name}");
+    }
+    let points = String::from_utf8(read(two.join("points.csv"))).unwrap();
+    let header: Vec<&str> = points.lines().next().unwrap().split(',').collect();
+    let mle = header.iter().position(|h| *h == "mle_per_s").unwrap();
+    let rows: Vec<Vec<&str>> = points
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 9);
+    assert!(
+        rows.iter().all(|r| r[mle].parse::<f64>().is_ok()),
+        "{points}"
+    );
+}
+
+#[test]
 fn shards_merge_into_the_unsharded_bytes() {
     let t = tmp();
     let whole = t.path().join("whole");
