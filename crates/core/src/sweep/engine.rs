@@ -531,32 +531,27 @@ impl<L: Layout, S: Clone> Work<'_, L, S> {
                     return;
                 }
                 let point = self.layout.point(position);
-                if let Some(backlog) = backlog {
-                    match task.advance(&point, &state) {
-                        Ok((rest, end_state)) => {
-                            state = end_state.clone();
-                            if let Some(oldest) = backlog.push((position, rest, end_state)) {
-                                if !self.finish(oldest, emit) {
-                                    return;
-                                }
-                            }
-                        }
-                        Err(error) => {
-                            self.failed_at.fetch_min(position, Ordering::Relaxed);
-                            emit(position, Err(error));
-                            return;
-                        }
-                    }
-                    continue;
-                }
-                match task.run(&point, &state) {
-                    Ok((output, end_state)) => {
+                let delivered = match backlog {
+                    // The rest of the point waits in the backlog; a full backlog has its
+                    // oldest entry finished here.
+                    Some(backlog) => task.advance(&point, &state).map(|(rest, end_state)| {
                         state = end_state.clone();
-                        if !emit(position, Ok((output, end_state))) {
+                        backlog
+                            .push((position, rest, end_state))
+                            .is_none_or(|oldest| self.finish(oldest, emit))
+                    }),
+                    None => task.run(&point, &state).map(|(output, end_state)| {
+                        state = end_state.clone();
+                        let sent = emit(position, Ok((output, end_state)));
+                        if !sent {
                             self.abort.store(true, Ordering::Relaxed);
-                            return;
                         }
-                    }
+                        sent
+                    }),
+                };
+                match delivered {
+                    Ok(true) => {}
+                    Ok(false) => return,
                     Err(error) => {
                         self.failed_at.fetch_min(position, Ordering::Relaxed);
                         emit(position, Err(error));

@@ -114,7 +114,8 @@ impl<'a, R: Road> ContactTally<'a, R> {
         let unilateral = self.vehicle.tyre_contact() == TyreContact::Unilateral;
         for (j, force) in self.vehicle.tyre_forces(t, y).into_iter().enumerate() {
             let airborne = unilateral && force >= 0.0;
-            if airborne || -force < 0.0 {
+            // A positive force is a negative tyre load: the tyre pulls.
+            if airborne || force > 0.0 {
                 self.tension_s[j] += h;
             }
             if airborne {

@@ -167,23 +167,33 @@ impl<T: Lane> Coefficients<T> {
         // spring laws (x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres: no dispatch per corner).
         const PAPER: ([Power; 4], [Power; 4]) = ([Power::OneAndHalf; 4], [Power::OneAndQuarter; 4]);
         if (self.suspension_power, self.tyre_power) == PAPER {
-            let (s, t) = PAPER;
-            match self.seats {
-                0 => self.evaluate_with_seats::<0>(s, t, road_height, road_rate, y, out, factors),
-                1 => self.evaluate_with_seats::<1>(s, t, road_height, road_rate, y, out, factors),
-                2 => self.evaluate_with_seats::<2>(s, t, road_height, road_rate, y, out, factors),
-                3 => self.evaluate_with_seats::<3>(s, t, road_height, road_rate, y, out, factors),
-                _ => self.evaluate_with_seats::<4>(s, t, road_height, road_rate, y, out, factors),
-            }
+            // The constants themselves, so that the inlined copy folds the dispatch.
+            self.evaluate_with_powers(PAPER.0, PAPER.1, road_height, road_rate, y, out, factors)
         } else {
             let (s, t) = (self.suspension_power, self.tyre_power);
-            match self.seats {
-                0 => self.evaluate_with_seats::<0>(s, t, road_height, road_rate, y, out, factors),
-                1 => self.evaluate_with_seats::<1>(s, t, road_height, road_rate, y, out, factors),
-                2 => self.evaluate_with_seats::<2>(s, t, road_height, road_rate, y, out, factors),
-                3 => self.evaluate_with_seats::<3>(s, t, road_height, road_rate, y, out, factors),
-                _ => self.evaluate_with_seats::<4>(s, t, road_height, road_rate, y, out, factors),
-            }
+            self.evaluate_with_powers(s, t, road_height, road_rate, y, out, factors)
+        }
+    }
+
+    /// The right-hand side with these spring laws, one copy per seat count.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_with_powers(
+        &self,
+        s: [Power; 4],
+        t: [Power; 4],
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+        factors: Option<&mut Factors<T>>,
+    ) {
+        match self.seats {
+            0 => self.evaluate_with_seats::<0>(s, t, road_height, road_rate, y, out, factors),
+            1 => self.evaluate_with_seats::<1>(s, t, road_height, road_rate, y, out, factors),
+            2 => self.evaluate_with_seats::<2>(s, t, road_height, road_rate, y, out, factors),
+            3 => self.evaluate_with_seats::<3>(s, t, road_height, road_rate, y, out, factors),
+            _ => self.evaluate_with_seats::<4>(s, t, road_height, road_rate, y, out, factors),
         }
     }
 
