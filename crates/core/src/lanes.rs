@@ -221,12 +221,17 @@ impl<const N: usize, const L: usize> Bundle<N, L> {
         std::array::from_fn(|i| self.0[i].0[k])
     }
 
-    /// Whether every component of lane `k` is finite and at most `bound` in magnitude.
-    #[inline]
-    pub fn lane_is_bounded_by(&self, k: usize, bound: f64) -> bool {
-        self.0
-            .iter()
-            .fold(true, |ok, c| ok & (c.0[k].abs() <= bound))
+    /// Lane by lane, whether every component is finite and at most `bound` in magnitude
+    /// (component by component, so that the test runs on every lane at once).
+    #[inline(always)]
+    pub fn bounded_lanes(&self, bound: f64) -> [bool; L] {
+        let mut bounded = [true; L];
+        for component in &self.0 {
+            for (ok, v) in bounded.iter_mut().zip(&component.0) {
+                *ok &= v.abs() <= bound;
+            }
+        }
+        bounded
     }
 }
 
@@ -246,21 +251,10 @@ impl<const N: usize, const L: usize> State for Bundle<N, L> {
         // SAFETY: as in `as_slice`.
         unsafe { std::slice::from_raw_parts_mut(self.0.as_mut_ptr().cast::<f64>(), N * L) }
     }
-    #[inline]
-    fn add_scaled(&self, a: f64, x: &Self) -> Self {
-        let a = Pack::splat(a);
-        Bundle(std::array::from_fn(|i| self.0[i] + a * x.0[i]))
-    }
     /// Bounded while any lane is: lanes diverge on their own.
-    #[inline]
+    #[inline(always)]
     fn is_bounded_by(&self, bound: f64) -> bool {
-        let mut bounded = [true; L];
-        for component in &self.0 {
-            for (ok, v) in bounded.iter_mut().zip(&component.0) {
-                *ok &= v.abs() <= bound;
-            }
-        }
-        bounded.iter().any(|&ok| ok)
+        self.bounded_lanes(bound).iter().any(|&ok| ok)
     }
 }
 
@@ -344,7 +338,7 @@ mod tests {
         assert_eq!(x.lane(2).map(f64::to_bits), [3.0f64, 4.0].map(f64::to_bits));
         x.0[1].0[0] = f64::NAN;
         x.0[0].0[1] = 1e12;
-        assert!(!x.lane_is_bounded_by(0, 1e10) && !x.lane_is_bounded_by(1, 1e10));
+        assert_eq!(x.bounded_lanes(1e10), [false, false, true]);
         assert!(x.is_bounded_by(1e10));
         x.0[0].0[2] = f64::INFINITY;
         assert!(!x.is_bounded_by(1e10));

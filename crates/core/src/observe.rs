@@ -27,7 +27,7 @@ impl<X> Observer<X> for () {
 }
 
 impl<X, O: Observer<X> + ?Sized> Observer<X> for &mut O {
-    #[inline]
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         (**self).on_step(step)
     }
@@ -45,7 +45,7 @@ impl<X, O: Observer<X>> Observer<X> for Option<O> {
 }
 
 impl<X, A: Observer<X>, B: Observer<X>> Observer<X> for (A, B) {
-    #[inline]
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         let a = self.0.on_step(step);
         let b = self.1.on_step(step);
@@ -154,7 +154,7 @@ fn sample_grid<X: State>(
 }
 
 impl<X: State> Observer<X> for GridSampler<X> {
-    #[inline]
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         let grid = (self.dt, self.first, self.count);
         let (times, states) = (&mut self.times, &mut self.states);
@@ -220,7 +220,7 @@ pub struct SkipTransient<O> {
 }
 
 impl<X, O: Observer<X>> Observer<X> for SkipTransient<O> {
-    #[inline]
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         let tol = 1e-9 * (step.t - step.t_prev).abs();
         if step.t_prev + tol >= self.t_start {
@@ -347,6 +347,7 @@ impl<X: State> Extremes<X> {
         }
     }
 
+    #[inline(always)]
     fn include(&mut self, y: &X) {
         if !self.seen {
             self.min = *y;
@@ -361,8 +362,14 @@ impl<X: State> Extremes<X> {
             .zip(self.max.as_mut_slice().iter_mut())
             .zip(y.as_slice())
         {
-            *lo = lo.min(*v);
-            *hi = hi.max(*v);
+            // Comparisons rather than `f64::min`, whose NaN rule costs instructions: a state
+            // with NaN never reaches an observer (the integration stops as diverged).
+            if *v < *lo {
+                *lo = *v;
+            }
+            if *v > *hi {
+                *hi = *v;
+            }
         }
     }
 }
@@ -374,7 +381,7 @@ impl<X: State> Default for Extremes<X> {
 }
 
 impl<X: State> Observer<X> for Extremes<X> {
-    #[inline]
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         if !self.seen {
             self.include(step.y_prev);

@@ -95,6 +95,7 @@ pub fn simulate_from_observed<S: System, O: Observer<S::State>>(
 }
 
 /// As [`simulate_from`], also handing every step to `extra`.
+#[inline(always)]
 fn simulate_observed<S: System, O: Observer<S::State>>(
     system: &S,
     integrator: &Integrator,
@@ -219,6 +220,7 @@ impl<X: Copy> Trajectory<X> {
 
 /// Integrates over the window with `series` observing the kept steps alongside the section
 /// and the extremes; the returned trajectory has an empty series.
+#[inline(always)]
 fn run<S: System, O: Observer<S::State>>(
     system: &S,
     integrator: &Integrator,
@@ -262,10 +264,11 @@ struct LaneDivergence<const L: usize> {
 }
 
 impl<const N: usize, const L: usize> Observer<Bundle<N, L>> for LaneDivergence<L> {
-    #[inline]
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, Bundle<N, L>>) -> Control {
-        for (k, at) in self.diverged_at.iter_mut().enumerate() {
-            if at.is_none() && !step.y.lane_is_bounded_by(k, DIVERGENCE_BOUND) {
+        let bounded = step.y.bounded_lanes(DIVERGENCE_BOUND);
+        for (at, ok) in self.diverged_at.iter_mut().zip(bounded) {
+            if at.is_none() && !ok {
                 *at = Some(step.t);
             }
         }
@@ -277,6 +280,7 @@ impl<const N: usize, const L: usize> Observer<Bundle<N, L>> for LaneDivergence<L
 /// a [`Bundle`] (`system` evaluates every lane at once; all lanes share the time grid). Lane
 /// `k < lanes` gets exactly the result [`simulate_from`] gives its copy alone: the same
 /// trajectory bytes, or the same divergence error. Lanes from `lanes` on are padding.
+#[inline(always)]
 pub fn simulate_lanes<S, const N: usize, const L: usize>(
     system: &S,
     integrator: &Integrator,

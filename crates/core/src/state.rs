@@ -23,6 +23,15 @@ pub trait State: Copy + Send + Sync + std::fmt::Debug + 'static {
         out
     }
 
+    /// `out = self + a * x`, component by component (no temporary state).
+    #[inline(always)]
+    fn add_scaled_into(&self, a: f64, x: &Self, out: &mut Self) {
+        let (y, x) = (self.as_slice(), x.as_slice());
+        for (i, o) in out.as_mut_slice().iter_mut().enumerate() {
+            *o = y[i] + a * x[i];
+        }
+    }
+
     /// Whether every component is finite and no larger in magnitude than `bound`.
     #[inline]
     fn is_bounded_by(&self, bound: f64) -> bool {

@@ -125,7 +125,7 @@ impl<S: System> Stepper<S> for AnyStepper<S::State> {
             AnyStepper::Dop853(s) => Stepper::<S>::step_size(s),
         }
     }
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, system: &S, t_limit: f64) -> Result<(), IntegrationError> {
         match self {
             AnyStepper::Rk4(s) => s.step(system, t_limit),

@@ -99,6 +99,7 @@ pub enum Outcome {
 
 /// Integrate `system` with `stepper` from its current time up to `t_end`, handing every
 /// accepted step to `observer`. The one integration loop of the project.
+#[inline(always)]
 pub fn integrate<S, St, O>(
     system: &S,
     stepper: &mut St,

@@ -26,9 +26,11 @@ pub struct Rk4<X: State> {
     y: [X; 2],
     /// Slopes at the same points; `f[current]` is valid only when `slope_known`.
     f: [X; 2],
-    /// Slopes at the three inner stages, kept between steps so that large states (lanes of
-    /// several copies) are not cleared at every step.
+    /// Slopes at the three inner stages, and the state at which the next is evaluated,
+    /// kept between steps so that large states (lanes of several copies) are neither
+    /// cleared nor copied at every step.
     stages: [X; 3],
+    probe: X,
     current: usize,
     slope_known: bool,
     stats: StepStats,
@@ -46,6 +48,7 @@ impl<X: State> Rk4<X> {
             y: [y0, y0],
             f: [X::zero(), X::zero()],
             stages: [X::zero(); 3],
+            probe: y0,
             current: 0,
             slope_known: false,
             stats: StepStats::default(),
@@ -70,7 +73,7 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         self.h
     }
 
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, system: &S, t_limit: f64) -> Result<(), IntegrationError> {
         let t = self.t;
         let (now, next) = (self.current, 1 - self.current);
@@ -82,9 +85,13 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         let h = if full { self.h } else { t_limit - t };
         let (y, k1) = (&self.y[now], &self.f[now]);
         let [k2, k3, k4] = &mut self.stages;
-        system.rhs_into(t + 0.5 * h, &y.add_scaled(0.5 * h, k1), k2);
-        system.rhs_into(t + 0.5 * h, &y.add_scaled(0.5 * h, k2), k3);
-        system.rhs_into(t + h, &y.add_scaled(h, k3), k4);
+        let probe = &mut self.probe;
+        y.add_scaled_into(0.5 * h, k1, probe);
+        system.rhs_into(t + 0.5 * h, probe, k2);
+        y.add_scaled_into(0.5 * h, k2, probe);
+        system.rhs_into(t + 0.5 * h, probe, k3);
+        y.add_scaled_into(h, k3, probe);
+        system.rhs_into(t + h, probe, k4);
         let c = h / 6.0;
         let [y0, y1] = &mut self.y;
         let (y, y_new) = if now == 0 { (&*y0, y1) } else { (&*y1, y0) };

@@ -151,6 +151,7 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
+#[inline(never)]
 unsafe fn derivative_avx512<const L: usize>(
     c: &Coefficients<Pack<L>>,
     height: &[Pack<L>; 4],
@@ -163,6 +164,7 @@ unsafe fn derivative_avx512<const L: usize>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+#[inline(never)]
 unsafe fn derivative_avx2<const L: usize>(
     c: &Coefficients<Pack<L>>,
     height: &[Pack<L>; 4],
@@ -268,5 +270,132 @@ fn in_lanes<R: Road, const L: usize>(
 ) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
     let ensemble = VehicleEnsemble::<R, L>::new(group).expect("vehicles that share lanes");
     let y0 = Bundle::from_lanes(starts);
-    simulate_lanes(&ensemble, integrator, 0.0, y0, window, group.len())
+    ensemble.simulate(integrator, y0, window, group.len())
+}
+
+impl<R: Road, const L: usize> VehicleEnsemble<'_, R, L> {
+    /// [`simulate_lanes`] from `t = 0`, its loop (stages, bounds, observers) compiled for
+    /// AVX2 where the processor has it.
+    fn simulate(
+        &self,
+        integrator: &Integrator,
+        y0: Bundle<STATE_LEN, L>,
+        window: &Window,
+        lanes: usize,
+    ) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
+        #[cfg(target_arch = "x86_64")]
+        if matches!(self.isa, Isa::Avx2 | Isa::Avx512) {
+            // SAFETY: the instruction set was detected on this processor.
+            return unsafe { simulate_lanes_avx2(self, integrator, y0, window, lanes) };
+        }
+        simulate_lanes(self, integrator, 0.0, y0, window, lanes)
+    }
+}
+
+/// [`simulate_lanes`] compiled for AVX2: the integration loop, the stepper and the observers
+/// are `#[inline(always)]` so that they are compiled into this copy; the right-hand side stays
+/// a call (`derivative_avx2` or `derivative_avx512`), whose inlined copies would multiply.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn simulate_lanes_avx2<R: Road, const L: usize>(
+    ensemble: &VehicleEnsemble<'_, R, L>,
+    integrator: &Integrator,
+    y0: Bundle<STATE_LEN, L>,
+    window: &Window,
+    lanes: usize,
+) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
+    simulate_lanes(ensemble, integrator, 0.0, y0, window, lanes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::{Params, Seats, Vehicle};
+
+    /// The baseline and the detected instruction sets give the same bytes, lane by lane, for
+    /// four and eight lanes (on a processor without AVX2 both are the baseline).
+    #[test]
+    fn every_instruction_set_gives_the_same_bytes() {
+        let vehicles: Vec<Vehicle> = (0..8)
+            .map(|i| {
+                let params = Params {
+                    phase_fr: 45.0 * i as f64,
+                    ..Params::default()
+                };
+                let mut v = Vehicle::new(&params, Seats::all()).unwrap();
+                v.tabulate_road(64);
+                v
+            })
+            .collect();
+        let integrator = Integrator::Rk4 {
+            steps_per_period: 64,
+        };
+        let window = Window {
+            transient_periods: 3,
+            kept_periods: 4,
+            samples_per_period: 4,
+            max_step: f64::INFINITY,
+        };
+        let group: Vec<&Vehicle> = vehicles.iter().collect();
+        let starts = vec![[0.0; STATE_LEN]; 8];
+        let bits = |runs: Vec<Result<Trajectory<VehicleState>, IntegrationError>>| {
+            runs.into_iter()
+                .flat_map(|r| {
+                    let t = r.unwrap();
+                    let mut all: Vec<u64> =
+                        t.states.iter().flatten().map(|x| x.to_bits()).collect();
+                    all.extend(t.section.iter().flatten().map(|x| x.to_bits()));
+                    all.extend(
+                        [t.min_state, t.max_state]
+                            .iter()
+                            .flatten()
+                            .map(|x| x.to_bits()),
+                    );
+                    all
+                })
+                .collect::<Vec<u64>>()
+        };
+        fn run<const L: usize>(
+            group: &[&Vehicle],
+            isa: Option<Isa>,
+            integrator: &Integrator,
+            starts: &[VehicleState],
+            window: &Window,
+        ) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
+            let mut ensemble = VehicleEnsemble::<_, L>::new(group).unwrap();
+            if let Some(isa) = isa {
+                ensemble.isa = isa;
+            }
+            let y0 = Bundle::from_lanes(starts);
+            ensemble.simulate(integrator, y0, window, group.len())
+        }
+        let baseline4: Vec<u64> = group
+            .chunks(4)
+            .flat_map(|g| {
+                bits(run::<4>(
+                    g,
+                    Some(Isa::Baseline),
+                    &integrator,
+                    &starts[..4],
+                    &window,
+                ))
+            })
+            .collect();
+        let detected4: Vec<u64> = group
+            .chunks(4)
+            .flat_map(|g| bits(run::<4>(g, None, &integrator, &starts[..4], &window)))
+            .collect();
+        let baseline8 = bits(run::<8>(
+            &group,
+            Some(Isa::Baseline),
+            &integrator,
+            &starts,
+            &window,
+        ));
+        let detected8 = bits(run::<8>(&group, None, &integrator, &starts, &window));
+        assert!(baseline4.len() > 8 * 2 * 22);
+        assert!(baseline4 == detected4, "four lanes");
+        assert!(baseline8 == detected8, "eight lanes");
+        assert!(baseline4 == baseline8, "four and eight lanes");
+    }
 }

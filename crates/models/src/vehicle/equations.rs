@@ -219,31 +219,43 @@ impl<T: Lane> Coefficients<T> {
         let (sin_theta, cos_theta) = trig::sin_cos_lanes(q[2]);
         let roll_rate = cos_phi * v[1];
         let pitch_rate = cos_theta * v[2];
-        // Vertical displacement and velocity of the body point (x, y).
-        let point = |x: T, yy: T| {
-            (
-                q[0] + sin_phi * yy - sin_theta * x,
-                v[0] + roll_rate * yy - pitch_rate * x,
-            )
-        };
+        // Vertical displacement and velocity of the body point (x, y) (a macro: a closure is
+        // not always inlined into the wider lanes).
+        macro_rules! point {
+            ($x:expr, $y:expr) => {
+                (
+                    q[0] + sin_phi * $y - sin_theta * $x,
+                    v[0] + roll_rate * $y - pitch_rate * $x,
+                )
+            };
+        }
         // Generalised forces on the body: heave, sum F y (roll), sum -F x (pitch).
         let mut heave = zero;
         let mut roll = zero;
         let mut pitch = zero;
-        let mut seat_acc = [zero; 4];
+        // Each slot of `out` is written once, where its value is computed (the loops over
+        // seats and corners unroll, so every index is a constant): velocities, seat, body
+        // and wheel accelerations, zeros from 2 dof on.
+        for slot in &mut out[2 * dof..] {
+            *slot = zero;
+        }
+        for (i, slot) in out[np..np + 3].iter_mut().enumerate() {
+            *slot = v[i];
+        }
         for s in 0..np {
-            let (disp, vel) = point(self.seat_x[s], self.seat_y[s]);
+            out[s] = y[dof + s];
+            let (disp, vel) = point!(self.seat_x[s], self.seat_y[s]);
             let elastic =
                 (y[s] - disp) * self.seat_stiffness[s] + (y[dof + s] - vel) * self.seat_damping[s];
-            seat_acc[s] = -elastic * self.seat_inv_mass[s];
+            out[dof + s] = -elastic * self.seat_inv_mass[s];
             let on_body = elastic - self.seat_weight[s];
             heave = heave + on_body;
             roll = roll + on_body * self.seat_y[s];
             pitch = pitch - on_body * self.seat_x[s];
         }
-        let mut wheel_acc = [zero; 4];
         for j in 0..4 {
-            let (disp, vel) = point(self.corner_x[j], self.corner_y[j]);
+            out[np + 3 + j] = v[3 + j];
+            let (disp, vel) = point!(self.corner_x[j], self.corner_y[j]);
             let extension_rate = vel - v[3 + j];
             let damping = extension_rate
                 .select_nonnegative(self.damping_rebound[j], self.damping_compression[j]);
@@ -259,7 +271,7 @@ impl<T: Lane> Coefficients<T> {
                 * self.tyre_coefficient[j]
                 + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
             let tyre = transmitted(self.tyre_contact, spring_damper, spring_damper);
-            wheel_acc[j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
+            out[dof + np + 3 + j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
             if let Some(f) = factors.as_deref_mut() {
                 f.suspension_stiffness[j] = signed_pow_slope(suspension_power[j], extension)
                     * self.suspension_coefficient[j];
@@ -281,16 +293,8 @@ impl<T: Lane> Coefficients<T> {
             f.roll_moment_by_roll = -(roll * sin_phi);
             f.pitch_moment_by_pitch = -(pitch * sin_theta);
         }
-        // Fixed-length blocks written in order, each overwriting the tail of the previous one
-        // (runtime lengths would be library calls): velocities (slots dof..11 of the first
-        // block are overwritten next), seat accelerations (padding lanes are zero), body and
-        // wheel accelerations; slots from 2 dof on stay zero.
-        *out = [zero; STATE_LEN];
-        out[..11].copy_from_slice(&y[dof..dof + 11]);
-        out[dof..dof + 4].copy_from_slice(&seat_acc);
         out[dof + np] = heave * self.inv_m_s - self.g;
         out[dof + np + 1] = roll * cos_phi * self.inv_i_phi;
         out[dof + np + 2] = pitch * cos_theta * self.inv_i_theta;
-        out[dof + np + 3..dof + np + 7].copy_from_slice(&wheel_acc);
     }
 }
