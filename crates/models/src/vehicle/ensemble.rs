@@ -369,30 +369,16 @@ mod tests {
             let y0 = Bundle::from_lanes(starts);
             ensemble.simulate(integrator, y0, window, group.len())
         }
-        let baseline4: Vec<u64> = group
-            .chunks(4)
-            .flat_map(|g| {
-                bits(run::<4>(
-                    g,
-                    Some(Isa::Baseline),
-                    &integrator,
-                    &starts[..4],
-                    &window,
-                ))
-            })
-            .collect();
-        let detected4: Vec<u64> = group
-            .chunks(4)
-            .flat_map(|g| bits(run::<4>(g, None, &integrator, &starts[..4], &window)))
-            .collect();
-        let baseline8 = bits(run::<8>(
-            &group,
-            Some(Isa::Baseline),
-            &integrator,
-            &starts,
-            &window,
-        ));
-        let detected8 = bits(run::<8>(&group, None, &integrator, &starts, &window));
+        // Four lanes in two batches, then eight in one.
+        let four = |isa| -> Vec<u64> {
+            group
+                .chunks(4)
+                .flat_map(|g| bits(run::<4>(g, isa, &integrator, &starts[..4], &window)))
+                .collect()
+        };
+        let eight = |isa| bits(run::<8>(&group, isa, &integrator, &starts, &window));
+        let (baseline4, detected4) = (four(Some(Isa::Baseline)), four(None));
+        let (baseline8, detected8) = (eight(Some(Isa::Baseline)), eight(None));
         assert!(baseline4.len() > 8 * 2 * 22);
         assert!(baseline4 == detected4, "four lanes");
         assert!(baseline8 == detected8, "eight lanes");
