@@ -38,6 +38,7 @@ numba=$(echo "$peer_out" | grep '^{')
 num() { echo "$numba" | sed -E "s/.*\"$1\": ([0-9.e+-]+).*/\1/"; }
 rhs_ns=$(echo "$peer_out" | sed -nE 's/^rhs: ([0-9.]+) ns\/eval.*/\1/p')
 scalar_traj=$(echo "$peer_out" | sed -nE 's/^rk4 1000 T x 200 steps: median ([0-9.]+) s.*/\1/p')
+rk4_ns=$(echo "$peer_out" | sed -nE 's/^rk4 1000 T x 200 steps: .*\(([0-9.]+) ns\/RHS\).*/\1/p')
 
 best trajectory-1000T simulate --transient 0 --periods 1000 --samples-per-period 1 --no-figure
 traj=$secs
@@ -60,7 +61,12 @@ if [ "${REPRODUCE:-0}" = 1 ]; then
 fi
 
 # The plain scalar bound of the sweep: every RHS at its measured throughput, on all cores.
+# The yardstick's throughput loop reads one output (dy[15]) at fixed body angles, so the
+# compiler drops part of the right-hand side and hoists two of its three sin_cos out of the
+# loop; the cost per RHS inside its own RK4 trajectory (every output used) gives a second
+# bound, printed next to the first.
 bound=$(awk -v ns="$rhs_ns" -v c="$cores" 'BEGIN { print 121 * 500 * 200 * 4 * ns * 1e-9 / c }')
+rk4_bound=$(awk -v ns="$rk4_ns" -v c="$cores" 'BEGIN { print 121 * 500 * 200 * 4 * ns * 1e-9 / c }')
 echo
 echo "ratios (numba or bound / ridechaos; > 1 means ridechaos is faster), target in brackets:"
 printf '  one trajectory 1000 T        %6s x numba %6s x plain scalar   [>= 3 x numba]\n' \
@@ -69,6 +75,8 @@ printf '  maximal exponent 300+1000 T  %6s x numba (two trajectories)      [>= 3
   "$(ratio "$(num mle_300_1000T_s)" "$mle")"
 printf '  sweep 121 x 500 T            %6s x numba %6s x scalar bound (%.2f s)   [>= 5, > 1]\n' \
   "$(ratio "$(num sweep_121x500T_s)" "$sweep")" "$(ratio "$bound" "$sweep")" "$bound"
+printf '                               %6s x the bound at the RHS cost of its RK4 trajectory (%.2f s)\n' \
+  "$(ratio "$rk4_bound" "$sweep")" "$rk4_bound"
 printf '  figure 6, 361 x 500 T        %6.2f s, %s x numba (121-point sweep scaled by 361/121)   [<= 2.5 s]\n' \
   "$fig6" "$(ratio "$(awk -v s="$(num sweep_121x500T_s)" 'BEGIN { print s * 361 / 121 }')" "$fig6")"
 printf '  figure 5 up and down         %6.2f s   [<= 10 s]\n' "$fig5"

@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod error;
 pub mod integrate;
+pub mod isa;
 pub mod lanes;
 pub mod observe;
 pub mod periodic;

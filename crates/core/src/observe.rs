@@ -363,13 +363,10 @@ impl<X: State> Extremes<X> {
             .zip(y.as_slice())
         {
             // Comparisons rather than `f64::min`, whose NaN rule costs instructions: a state
-            // with NaN never reaches an observer (the integration stops as diverged).
-            if *v < *lo {
-                *lo = *v;
-            }
-            if *v > *hi {
-                *hi = *v;
-            }
+            // with NaN never reaches an observer (the integration stops as diverged). Both
+            // slots are always written, so the loop compiles to vector min and max.
+            *lo = if *v < *lo { *v } else { *lo };
+            *hi = if *v > *hi { *v } else { *hi };
         }
     }
 }

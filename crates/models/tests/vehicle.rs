@@ -507,3 +507,62 @@ fn tangent_model_matches_dual_numbers_with_the_rhs_own_f() {
         "{airborne} airborne, {in_contact} in contact"
     );
 }
+
+/// The tyre loads the contact statistics count are the tyre law of the specification,
+/// evaluated here from the parameters alone: `F = K sgn(e) |e|^n + c (z_u' - r')`, `K = 100^(n-1)
+/// k`, `e = z_u - r - e0` with the static deflection `e0` that carries the static load.
+#[test]
+fn tyre_loads_follow_the_specified_tyre_law() {
+    use ridechaos_models::vehicle::{Road, SineRoad, TyreContact};
+    let mut rng = Mix(47);
+    let params = Params {
+        n_usr: 1.6,
+        ..Params::default()
+    };
+    let road = SineRoad::new(params.amp, params.freq, params.phase_lr, params.phase_fr);
+    let (mut pulling, mut airborne) = (0, 0);
+    for seats in [Seats::none(), Seats::parse("b,c").unwrap(), Seats::all()] {
+        for law in [TyreContact::Bilateral, TyreContact::Unilateral] {
+            let vehicle = Vehicle::new(&params, seats).unwrap().with_tyre_contact(law);
+            let (np, dof) = (seats.dof() - 7, seats.dof());
+            for _ in 0..50 {
+                let y = random_state(&vehicle, &mut rng, 0.05);
+                let t = rng.next().abs();
+                let inputs = road.inputs(t);
+                for (j, reading) in vehicle.corner_readings(t, &y).iter().enumerate() {
+                    let (k, n, c) = if j < 2 {
+                        (params.k_usf, params.n_usf, params.c_usf)
+                    } else {
+                        (params.k_usr, params.n_usr, params.c_usr)
+                    };
+                    let coefficient = 100f64.powf(n - 1.0) * k;
+                    let e0 = (reading.static_tyre_load / coefficient).powf(1.0 / n);
+                    let e = y[np + 3 + j] - inputs.height[j] - e0;
+                    let spring_damper = coefficient * e.signum() * e.abs().powf(n)
+                        + c * (y[dof + np + 3 + j] - inputs.rate[j]);
+                    let expected = match law {
+                        TyreContact::Unilateral if spring_damper >= 0.0 => 0.0,
+                        _ => -spring_damper,
+                    };
+                    let scale = reading.static_tyre_load;
+                    assert!(
+                        (reading.tyre_load - expected).abs() <= 1e-9 * scale,
+                        "{seats} {law:?} corner {j}: {} against {expected}",
+                        reading.tyre_load
+                    );
+                    assert_eq!(
+                        reading.airborne,
+                        law == TyreContact::Unilateral && spring_damper >= 0.0
+                    );
+                    pulling += (spring_damper > 0.0) as usize;
+                    airborne += reading.airborne as usize;
+                }
+            }
+        }
+    }
+    // The states reach both signs of the tyre force.
+    assert!(
+        pulling > 20 && airborne > 10,
+        "{pulling} pulling, {airborne} airborne"
+    );
+}

@@ -98,9 +98,50 @@ pub enum Outcome {
 }
 
 /// Integrate `system` with `stepper` from its current time up to `t_end`, handing every
-/// accepted step to `observer`. The one integration loop of the project.
+/// accepted step to `observer`. The one integration loop of the project, compiled twice:
+/// for the baseline instruction set and, chosen at run time where the processor has it, for
+/// AVX2 (see [`crate::isa`]: the same bits). The stepper and the observers are inlined into
+/// it; a right-hand side that is not inlined keeps its own choice.
 #[inline(always)]
 pub fn integrate<S, St, O>(
+    system: &S,
+    stepper: &mut St,
+    t_end: f64,
+    observer: &mut O,
+) -> Result<Outcome, IntegrationError>
+where
+    S: System,
+    St: Stepper<S>,
+    O: Observer<S::State> + ?Sized,
+{
+    #[cfg(target_arch = "x86_64")]
+    if crate::isa::avx2() {
+        // SAFETY: the processor has AVX2.
+        return unsafe { integrate_avx2(system, stepper, t_end, observer) };
+    }
+    integration_loop(system, stepper, t_end, observer)
+}
+
+/// [`integration_loop`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_avx2<S, St, O>(
+    system: &S,
+    stepper: &mut St,
+    t_end: f64,
+    observer: &mut O,
+) -> Result<Outcome, IntegrationError>
+where
+    S: System,
+    St: Stepper<S>,
+    O: Observer<S::State> + ?Sized,
+{
+    integration_loop(system, stepper, t_end, observer)
+}
+
+/// The body of [`integrate`].
+#[inline(always)]
+fn integration_loop<S, St, O>(
     system: &S,
     stepper: &mut St,
     t_end: f64,

@@ -9,6 +9,7 @@ use ridechaos_core::simulation::{simulate_from, simulate_lanes, time_scale, Traj
 use ridechaos_core::{IntegrationError, System};
 
 use super::equations::Coefficients;
+use super::isa::Isa;
 use super::model::{FullVehicle, VehicleState, STATE_LEN};
 use super::road::{Road, RoadTable};
 
@@ -37,30 +38,6 @@ impl LaneWidth {
             LaneWidth::Four => 4,
             LaneWidth::Eight => 8,
         }
-    }
-}
-
-/// The vector instructions the right-hand side is compiled for, chosen at run time. The
-/// operations are exactly rounded, so every choice gives the same bits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Isa {
-    Baseline,
-    Avx2,
-    Avx512,
-}
-
-impl Isa {
-    fn detect() -> Isa {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                return Isa::Avx512;
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                return Isa::Avx2;
-            }
-        }
-        Isa::Baseline
     }
 }
 
@@ -116,11 +93,7 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
             road_table,
             period,
             dim: first.dim(),
-            // 512-bit registers only for 8 lanes; 4 lanes fit 256-bit ones.
-            isa: match Isa::detect() {
-                Isa::Avx512 if L < 8 => Isa::Avx2,
-                isa => isa,
-            },
+            isa: Isa::detect_for(L),
         })
     }
 
@@ -132,47 +105,9 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
         y: &[Pack<L>; STATE_LEN],
         out: &mut [Pack<L>; STATE_LEN],
     ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            // SAFETY: the instruction set was detected on this processor.
-            match self.isa {
-                Isa::Avx512 => unsafe {
-                    return derivative_avx512(&self.coefficients, height, rate, y, out);
-                },
-                Isa::Avx2 => unsafe {
-                    return derivative_avx2(&self.coefficients, height, rate, y, out);
-                },
-                Isa::Baseline => {}
-            }
-        }
-        self.coefficients.derivative_into(height, rate, y, out)
+        self.isa
+            .derivative_into(&self.coefficients, height, rate, y, out)
     }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-#[inline(never)]
-unsafe fn derivative_avx512<const L: usize>(
-    c: &Coefficients<Pack<L>>,
-    height: &[Pack<L>; 4],
-    rate: &[Pack<L>; 4],
-    y: &[Pack<L>; STATE_LEN],
-    out: &mut [Pack<L>; STATE_LEN],
-) {
-    c.derivative_into(height, rate, y, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-unsafe fn derivative_avx2<const L: usize>(
-    c: &Coefficients<Pack<L>>,
-    height: &[Pack<L>; 4],
-    rate: &[Pack<L>; 4],
-    y: &[Pack<L>; STATE_LEN],
-    out: &mut [Pack<L>; STATE_LEN],
-) {
-    c.derivative_into(height, rate, y, out)
 }
 
 impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
@@ -270,118 +205,5 @@ fn in_lanes<R: Road, const L: usize>(
 ) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
     let ensemble = VehicleEnsemble::<R, L>::new(group).expect("vehicles that share lanes");
     let y0 = Bundle::from_lanes(starts);
-    ensemble.simulate(integrator, y0, window, group.len())
-}
-
-impl<R: Road, const L: usize> VehicleEnsemble<'_, R, L> {
-    /// [`simulate_lanes`] from `t = 0`, its loop (stages, bounds, observers) compiled for
-    /// AVX2 where the processor has it.
-    fn simulate(
-        &self,
-        integrator: &Integrator,
-        y0: Bundle<STATE_LEN, L>,
-        window: &Window,
-        lanes: usize,
-    ) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
-        #[cfg(target_arch = "x86_64")]
-        if matches!(self.isa, Isa::Avx2 | Isa::Avx512) {
-            // SAFETY: the instruction set was detected on this processor.
-            return unsafe { simulate_lanes_avx2(self, integrator, y0, window, lanes) };
-        }
-        simulate_lanes(self, integrator, 0.0, y0, window, lanes)
-    }
-}
-
-/// [`simulate_lanes`] compiled for AVX2: the integration loop, the stepper and the observers
-/// are `#[inline(always)]` so that they are compiled into this copy; the right-hand side stays
-/// a call (`derivative_avx2` or `derivative_avx512`), whose inlined copies would multiply.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn simulate_lanes_avx2<R: Road, const L: usize>(
-    ensemble: &VehicleEnsemble<'_, R, L>,
-    integrator: &Integrator,
-    y0: Bundle<STATE_LEN, L>,
-    window: &Window,
-    lanes: usize,
-) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
-    simulate_lanes(ensemble, integrator, 0.0, y0, window, lanes)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::vehicle::{Params, Seats, Vehicle};
-
-    /// The baseline and the detected instruction sets give the same bytes, lane by lane, for
-    /// four and eight lanes (on a processor without AVX2 both are the baseline).
-    #[test]
-    fn every_instruction_set_gives_the_same_bytes() {
-        let vehicles: Vec<Vehicle> = (0..8)
-            .map(|i| {
-                let params = Params {
-                    phase_fr: 45.0 * i as f64,
-                    ..Params::default()
-                };
-                let mut v = Vehicle::new(&params, Seats::all()).unwrap();
-                v.tabulate_road(64);
-                v
-            })
-            .collect();
-        let integrator = Integrator::Rk4 {
-            steps_per_period: 64,
-        };
-        let window = Window {
-            transient_periods: 3,
-            kept_periods: 4,
-            samples_per_period: 4,
-            max_step: f64::INFINITY,
-        };
-        let group: Vec<&Vehicle> = vehicles.iter().collect();
-        let starts = vec![[0.0; STATE_LEN]; 8];
-        let bits = |runs: Vec<Result<Trajectory<VehicleState>, IntegrationError>>| {
-            runs.into_iter()
-                .flat_map(|r| {
-                    let t = r.unwrap();
-                    let mut all: Vec<u64> =
-                        t.states.iter().flatten().map(|x| x.to_bits()).collect();
-                    all.extend(t.section.iter().flatten().map(|x| x.to_bits()));
-                    all.extend(
-                        [t.min_state, t.max_state]
-                            .iter()
-                            .flatten()
-                            .map(|x| x.to_bits()),
-                    );
-                    all
-                })
-                .collect::<Vec<u64>>()
-        };
-        fn run<const L: usize>(
-            group: &[&Vehicle],
-            isa: Option<Isa>,
-            integrator: &Integrator,
-            starts: &[VehicleState],
-            window: &Window,
-        ) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
-            let mut ensemble = VehicleEnsemble::<_, L>::new(group).unwrap();
-            if let Some(isa) = isa {
-                ensemble.isa = isa;
-            }
-            let y0 = Bundle::from_lanes(starts);
-            ensemble.simulate(integrator, y0, window, group.len())
-        }
-        // Four lanes in two batches, then eight in one.
-        let four = |isa| -> Vec<u64> {
-            group
-                .chunks(4)
-                .flat_map(|g| bits(run::<4>(g, isa, &integrator, &starts[..4], &window)))
-                .collect()
-        };
-        let eight = |isa| bits(run::<8>(&group, isa, &integrator, &starts, &window));
-        let (baseline4, detected4) = (four(Some(Isa::Baseline)), four(None));
-        let (baseline8, detected8) = (eight(Some(Isa::Baseline)), eight(None));
-        assert!(baseline4.len() > 8 * 2 * 22);
-        assert!(baseline4 == detected4, "four lanes");
-        assert!(baseline8 == detected8, "eight lanes");
-        assert!(baseline4 == baseline8, "four and eight lanes");
-    }
+    simulate_lanes(&ensemble, integrator, 0.0, y0, window, group.len())
 }

@@ -48,6 +48,9 @@ fn transmitted<T: Lane>(law: TyreContact, spring_damper: T, value: T) -> T {
     }
 }
 
+/// The paper's spring laws: x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres.
+const PAPER_LAWS: ([Power; 4], [Power; 4]) = ([Power::OneAndHalf; 4], [Power::OneAndQuarter; 4]);
+
 /// The model's constants, one lane per vehicle: seats (occupied first, zero-padded) and
 /// corners (fl, fr, rl, rr). Spring laws are shared by the lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -164,8 +167,8 @@ impl<T: Lane> Coefficients<T> {
         factors: Option<&mut Factors<T>>,
     ) {
         // One copy per seat count (every index is then a constant), and one for the paper's
-        // spring laws (x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres: no dispatch per corner).
-        const PAPER: ([Power; 4], [Power; 4]) = ([Power::OneAndHalf; 4], [Power::OneAndQuarter; 4]);
+        // spring laws (no dispatch per corner).
+        const PAPER: ([Power; 4], [Power; 4]) = PAPER_LAWS;
         if (self.suspension_power, self.tyre_power) == PAPER {
             // The constants themselves, so that the inlined copy folds the dispatch.
             self.evaluate_with_powers(PAPER.0, PAPER.1, road_height, road_rate, y, out, factors)
@@ -173,6 +176,54 @@ impl<T: Lane> Coefficients<T> {
             let (s, t) = (self.suspension_power, self.tyre_power);
             self.evaluate_with_powers(s, t, road_height, road_rate, y, out, factors)
         }
+    }
+
+    /// The force (N, positive pulling the wheel down) each tyre transmits, fl, fr, rl, rr,
+    /// as the right-hand side computes it, given the road under the tyres.
+    #[inline(always)]
+    pub fn tyre_forces(
+        &self,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+    ) -> [T; 4] {
+        // The paper's law as a constant (no dispatch per corner), as in `evaluate`.
+        if self.tyre_power == PAPER_LAWS.1 {
+            self.tyre_forces_with(PAPER_LAWS.1, road_height, road_rate, y)
+        } else {
+            self.tyre_forces_with(self.tyre_power, road_height, road_rate, y)
+        }
+    }
+
+    /// [`Self::tyre_forces`] with these tyre laws (a plain loop: the corners vectorise).
+    #[inline(always)]
+    fn tyre_forces_with(
+        &self,
+        power: [Power; 4],
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+    ) -> [T; 4] {
+        let wheel = self.seats + 3;
+        let dof = self.seats + 7;
+        let mut forces = [T::splat(0.0); 4];
+        for (j, force) in forces.iter_mut().enumerate() {
+            let (q, v) = (y[wheel + j], y[dof + wheel + j]);
+            let (_, spring_damper) = self.tyre_law(power[j], j, q, v, road_height[j], road_rate[j]);
+            *force = transmitted(self.tyre_contact, spring_damper, spring_damper);
+        }
+        forces
+    }
+
+    /// The extension (m) of the tyre of corner `j` and its spring-damper force (N, positive
+    /// pulling the wheel down) before the contact law, for the wheel at displacement `q` (m)
+    /// and velocity `v` (m/s) over a road of height `height` (m) rising at `rate` (m/s).
+    #[inline(always)]
+    fn tyre_law(&self, power: Power, j: usize, q: T, v: T, height: T, rate: T) -> (T, T) {
+        let extension = q - height - self.tyre_deflection[j];
+        let spring_damper = signed_pow(power, extension) * self.tyre_coefficient[j]
+            + (v - rate) * self.tyre_damping[j];
+        (extension, spring_damper)
     }
 
     /// The right-hand side with these spring laws, one copy per seat count.
@@ -266,10 +317,14 @@ impl<T: Lane> Coefficients<T> {
             heave = heave - suspension;
             roll = roll - suspension * self.corner_y[j];
             pitch = pitch + suspension * self.corner_x[j];
-            let tyre_extension = q[3 + j] - road_height[j] - self.tyre_deflection[j];
-            let spring_damper = signed_pow(tyre_power[j], tyre_extension)
-                * self.tyre_coefficient[j]
-                + (v[3 + j] - road_rate[j]) * self.tyre_damping[j];
+            let (tyre_extension, spring_damper) = self.tyre_law(
+                tyre_power[j],
+                j,
+                q[3 + j],
+                v[3 + j],
+                road_height[j],
+                road_rate[j],
+            );
             let tyre = transmitted(self.tyre_contact, spring_damper, spring_damper);
             out[dof + np + 3 + j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
             if let Some(f) = factors.as_deref_mut() {

@@ -15,6 +15,7 @@ use ridechaos_core::{Linearized, System};
 
 use super::contact::TyreContact;
 use super::equations::Coefficients;
+use super::isa::Isa;
 use super::params::{ParamError, Params};
 use super::road::{Road, RoadTable, SineRoad, WheelInputs};
 use super::seats::{Seat, Seats};
@@ -170,6 +171,8 @@ pub struct FullVehicle<R: Road = SineRoad> {
     tyre_contact: TyreContact,
     coefficients: Coefficients<f64>,
     road_table: Option<RoadTable>,
+    /// The instruction set of the right-hand side (the four corners side by side).
+    pub(super) isa: Isa,
 }
 
 /// The paper's model: the full vehicle on the sinusoidal road.
@@ -283,6 +286,7 @@ impl<R: Road> FullVehicle<R> {
             tyre_contact: TyreContact::Bilateral,
             coefficients,
             road_table: None,
+            isa: Isa::detect_for(4),
         })
     }
 
@@ -521,20 +525,13 @@ impl<R: Road> FullVehicle<R> {
     }
 
     /// The force (N, positive pulling the wheel down) each tyre transmits at `(t, y)`, fl,
-    /// fr, rl, rr: the tyre loads of [`Self::corner_readings`] with their sign reversed.
+    /// fr, rl, rr: the tyre loads of [`Self::corner_readings`] with their sign reversed. The
+    /// road is read as the right-hand side reads it (from its table on the stage times).
     #[inline]
     pub(super) fn tyre_forces(&self, t: f64, y: &VehicleState) -> [f64; 4] {
-        let np = self.passengers.len();
-        let dof = self.dof;
-        let road = self.road.inputs(t);
-        std::array::from_fn(|j| {
-            let c = &self.corners[j];
-            let iu = np + 3 + j;
-            self.tyre_contact.transmitted(
-                c.tyre.force(y[iu] - road.height[j])
-                    + (y[dof + iu] - road.rate[j]) * c.tyre_damping,
-            )
-        })
+        let road = self.road_inputs(t);
+        self.isa
+            .tyre_forces(&self.coefficients, &road.height, &road.rate, y)
     }
 
     /// Total mechanical energy (J): kinetic energy plus the potentials of every spring
@@ -631,8 +628,8 @@ impl<R: Road> System for FullVehicle<R> {
     #[inline(always)]
     fn rhs_into(&self, t: f64, y: &VehicleState, out: &mut VehicleState) {
         let road = self.road_inputs(t);
-        self.coefficients
-            .derivative_into(&road.height, &road.rate, y, out)
+        self.isa
+            .derivative_into(&self.coefficients, &road.height, &road.rate, y, out)
     }
 
     fn dim(&self) -> usize {
@@ -678,8 +675,9 @@ impl<R: Road> Linearized<STATE_LEN> for FullVehicle<R> {
         }
         let road = self.road_inputs(t);
         let mut factors = Factors::default();
-        self.coefficients
-            .linearize_into(&road.height, &road.rate, y, f_out, &mut factors);
+        let c = &self.coefficients;
+        self.isa
+            .linearize_into(c, &road.height, &road.rate, y, f_out, &mut factors);
         VehicleLinearization::new(&self.coefficients, factors).jvps(vs, out);
     }
 }
@@ -692,8 +690,9 @@ impl<R: Road> FullVehicle<R> {
         let road = self.road_inputs(t);
         let mut f = [0.0; STATE_LEN];
         let mut factors = Factors::default();
-        self.coefficients
-            .linearize_into(&road.height, &road.rate, y, &mut f, &mut factors);
+        let c = &self.coefficients;
+        self.isa
+            .linearize_into(c, &road.height, &road.rate, y, &mut f, &mut factors);
         (f, VehicleLinearization::new(&self.coefficients, factors))
     }
 

@@ -1,0 +1,217 @@
+//! The vector instructions the right-hand side is compiled for, chosen at run time (as
+//! [`ridechaos_core::isa`] allows). Each
+//! choice is a copy of the same code (`equations.rs`) compiled with more registers and
+//! instructions; every operation is exactly rounded and none is fused, so every choice gives
+//! the same bits.
+
+use ridechaos_core::isa;
+use ridechaos_core::lanes::Lane;
+
+use super::equations::Coefficients;
+use super::model::STATE_LEN;
+use super::tangent::Factors;
+
+/// An instruction set of the processor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Isa {
+    /// What every x86-64 (or other) processor has: SSE2 on x86-64.
+    Baseline,
+    /// 256-bit registers.
+    Avx2,
+    /// 512-bit registers.
+    Avx512,
+}
+
+impl Isa {
+    /// The widest set this processor has that is worth using for `doubles` doubles side by
+    /// side (the four corners of one vehicle, or four or eight vehicles): 512-bit registers
+    /// only for eight or more.
+    pub fn detect_for(doubles: usize) -> Isa {
+        if doubles >= 8 && isa::avx512f() {
+            Isa::Avx512
+        } else if isa::avx2() {
+            Isa::Avx2
+        } else {
+            Isa::Baseline
+        }
+    }
+
+    /// Whether 256-bit (or wider) registers are in use.
+    pub fn is_wide(self) -> bool {
+        self != Isa::Baseline
+    }
+
+    /// [`Coefficients::derivative_into`] compiled for this instruction set.
+    #[inline(always)]
+    pub fn derivative_into<T: Lane>(
+        self,
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: the instruction set was detected on this processor.
+            match self {
+                Isa::Avx512 => unsafe { return derivative_avx512(c, height, rate, y, out) },
+                Isa::Avx2 => unsafe { return derivative_avx2(c, height, rate, y, out) },
+                Isa::Baseline => {}
+            }
+        }
+        c.derivative_into(height, rate, y, out)
+    }
+
+    /// [`Coefficients::tyre_forces`] compiled for this instruction set (256-bit registers at
+    /// most: the four corners side by side).
+    #[inline(always)]
+    pub fn tyre_forces<T: Lane>(
+        self,
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+    ) -> [T; 4] {
+        #[cfg(target_arch = "x86_64")]
+        if self.is_wide() {
+            // SAFETY: the instruction set was detected on this processor.
+            return unsafe { tyre_forces_avx2(c, height, rate, y) };
+        }
+        c.tyre_forces(height, rate, y)
+    }
+
+    /// [`Coefficients::linearize_into`] compiled for this instruction set (256-bit registers
+    /// at most: the tangent path serves one vehicle at a time).
+    #[inline(always)]
+    pub fn linearize_into<T: Lane>(
+        self,
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+        factors: &mut Factors<T>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.is_wide() {
+            // SAFETY: the instruction set was detected on this processor (AVX-512 implies
+            // AVX2).
+            return unsafe { linearize_avx2(c, height, rate, y, out, factors) };
+        }
+        c.linearize_into(height, rate, y, out, factors)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline(never)]
+unsafe fn derivative_avx512<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+    out: &mut [T; STATE_LEN],
+) {
+    c.derivative_into(height, rate, y, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn derivative_avx2<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+    out: &mut [T; STATE_LEN],
+) {
+    c.derivative_into(height, rate, y, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn tyre_forces_avx2<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+) -> [T; 4] {
+    c.tyre_forces(height, rate, y)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn linearize_avx2<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+    out: &mut [T; STATE_LEN],
+    factors: &mut Factors<T>,
+) {
+    c.linearize_into(height, rate, y, out, factors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::{Params, Seats, TyreContact, Vehicle};
+
+    /// One vehicle's right-hand side and linearisation: the baseline and the detected
+    /// instruction sets give the same bits (on a processor without AVX2 both are the
+    /// baseline), for every seat count, both spring-law copies and both contact laws, on
+    /// states large enough to put tyres in tension and angles past the series limit.
+    #[test]
+    fn one_vehicle_gets_the_same_bits_from_every_instruction_set() {
+        let general = Params {
+            n_sf: 1.37,
+            n_usr: 1.83,
+            ..Params::default()
+        };
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut compared = 0;
+        for seats in ["", "a", "a,b", "a,b,c", "a,b,c,d"] {
+            let seats = Seats::parse(seats).unwrap();
+            for params in [Params::default(), general] {
+                for law in [TyreContact::Bilateral, TyreContact::Unilateral] {
+                    let vehicle = Vehicle::new(&params, seats).unwrap().with_tyre_contact(law);
+                    let c = vehicle.coefficients();
+                    for scale in [0.01, 0.5] {
+                        let mut y = [0.0; STATE_LEN];
+                        for v in y.iter_mut().take(2 * seats.dof()) {
+                            *v = scale * uniform();
+                        }
+                        let height: [f64; 4] = std::array::from_fn(|_| 0.06 * uniform());
+                        let rate: [f64; 4] = std::array::from_fn(|_| 1.2 * uniform());
+                        let run = |isa: Isa| {
+                            let (mut f, mut g) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
+                            let mut factors = Factors::default();
+                            isa.derivative_into(c, &height, &rate, &y, &mut f);
+                            isa.linearize_into(c, &height, &rate, &y, &mut g, &mut factors);
+                            let tyres = isa.tyre_forces(c, &height, &rate, &y);
+                            (f.map(f64::to_bits), g.map(f64::to_bits), factors, tyres)
+                        };
+                        let (baseline, detected) = (run(Isa::Baseline), run(Isa::detect_for(4)));
+                        assert_eq!(baseline.0, detected.0, "{seats}: f");
+                        assert_eq!(baseline.1, detected.1, "{seats}: f of the linearisation");
+                        assert_eq!(baseline.0, baseline.1, "{seats}: both paths' f");
+                        assert!(baseline.2 == detected.2, "{seats}: factors");
+                        let tyres = |r: &([u64; STATE_LEN], _, _, [f64; 4])| r.3.map(f64::to_bits);
+                        assert_eq!(tyres(&baseline), tyres(&detected), "{seats}: tyre forces");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(compared, 5 * 2 * 2 * 2);
+    }
+}

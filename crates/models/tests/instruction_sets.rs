@@ -1,0 +1,136 @@
+//! The baseline instruction set and the processor's widest give the same bytes: one vehicle
+//! alone (fixed and adaptive steps, with the contact tally), vehicles in four and eight SIMD
+//! lanes, and the maximal Lyapunov exponent by the tangent-linear model. One test in its own process, because the choice is global.
+
+use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
+use ridechaos_core::integrate::Integrator;
+use ridechaos_core::isa::set_baseline_only;
+use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Trajectory, Window};
+use ridechaos_core::IntegrationError;
+use ridechaos_models::vehicle::{
+    simulate_vehicles, ContactTally, LaneWidth, Params, Seats, TyreContact, Vehicle, VehicleState,
+    STATE_LEN,
+};
+
+/// Every byte of a result, or the divergence time.
+fn bits(outcome: &Result<Trajectory<VehicleState>, IntegrationError>) -> Vec<u64> {
+    match outcome {
+        Err(IntegrationError::Diverged { t, .. }) => vec![u64::MAX, t.to_bits()],
+        Err(e) => panic!("unexpected {e}"),
+        Ok(t) => t
+            .section
+            .iter()
+            .chain(&t.states)
+            .chain([&t.final_state, &t.min_state, &t.max_state])
+            .flatten()
+            .chain(&t.times)
+            .map(|x| x.to_bits())
+            .chain([t.stats.evaluations, t.stats.accepted])
+            .collect(),
+    }
+}
+
+/// Everything the runs below compute, with vehicles built under the current choice.
+fn all_results() -> Vec<Vec<u64>> {
+    let window = Window {
+        transient_periods: 3,
+        kept_periods: 4,
+        samples_per_period: 8,
+        max_step: f64::INFINITY,
+    };
+    let rk4 = Integrator::Rk4 {
+        steps_per_period: 64,
+    };
+    let dop853 = Integrator::Dop853 {
+        rtol: 1e-9,
+        atol: 1e-12,
+    };
+    let mut results = Vec::new();
+    for seats in [Seats::all(), Seats::parse("b").unwrap()] {
+        // Phases around the circle, a rough road that lifts wheels, and one point that
+        // diverges from its start.
+        let mut vehicles = Vec::new();
+        let mut starts = Vec::new();
+        for i in 0..10 {
+            let params = Params {
+                phase_fr: 36.0 * i as f64,
+                amp: if i == 3 { 0.2 } else { 0.05 },
+                ..Params::default()
+            };
+            let mut vehicle = Vehicle::new(&params, seats)
+                .unwrap()
+                .with_tyre_contact(TyreContact::Unilateral);
+            vehicle.tabulate_road(64);
+            let mut start = [0.0; STATE_LEN];
+            if i == 7 {
+                start[seats.dof()] = 1e9;
+            }
+            vehicles.push(vehicle);
+            starts.push(start);
+        }
+        for width in [LaneWidth::Four, LaneWidth::Eight] {
+            let lanes = simulate_vehicles(&vehicles, &rk4, &starts, &window, width);
+            results.extend(lanes.iter().map(bits));
+        }
+        // The tangent-linear model: the maximal exponent's running estimates (vehicles
+        // with a tabulated road and the direct one).
+        let settings = LyapunovSettings {
+            integrator: rk4,
+            transient_periods: 5,
+            periods: 20,
+            ..LyapunovSettings::default()
+        };
+        let direct = Vehicle::new(&Params::default(), seats).unwrap();
+        for vehicle in [&vehicles[0], &direct] {
+            let exponent = max_exponent(vehicle, [0.0; STATE_LEN], &settings).unwrap();
+            results.push(
+                exponent
+                    .running
+                    .iter()
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect(),
+            );
+        }
+        for (vehicle, start) in vehicles.iter().zip(&starts).take(4) {
+            results.push(bits(&simulate_from(vehicle, &dop853, 0.0, *start, &window)));
+            let mut tally = ContactTally::new(vehicle);
+            let alone = simulate_from_observed(vehicle, &rk4, 0.0, *start, &window, &mut tally);
+            results.push(bits(&alone));
+            let stats = tally.stats();
+            results.push(
+                stats
+                    .iter()
+                    .flat_map(|w| [w.airborne_fraction, w.tension_fraction, w.longest_flight_s])
+                    .map(f64::to_bits)
+                    .chain(stats.iter().map(|w| w.flights))
+                    .collect(),
+            );
+        }
+    }
+    results
+}
+
+#[test]
+fn every_instruction_set_gives_the_same_bytes() {
+    set_baseline_only(true);
+    let baseline = all_results();
+    set_baseline_only(false);
+    let widest = all_results();
+    assert_eq!(baseline.len(), widest.len());
+    for (i, (b, w)) in baseline.iter().zip(&widest).enumerate() {
+        assert!(b == w, "result {i} differs between instruction sets");
+    }
+    // The runs are not trivial: one diverged lane per width and seat set, flights counted.
+    let diverged = baseline
+        .iter()
+        .filter(|b| b.first() == Some(&u64::MAX))
+        .count();
+    assert_eq!(diverged, 2 * 2);
+    // The tallies are the results of 16 values, their last four the flight counts.
+    let flew = baseline
+        .iter()
+        .filter(|b| b.len() == 16 && b[12..].iter().any(|&n| n > 0))
+        .count();
+    assert!(flew > 0, "no wheel left the road");
+}
