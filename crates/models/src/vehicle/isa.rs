@@ -1,8 +1,7 @@
 //! The vector instructions the right-hand side is compiled for, chosen at run time (as
-//! [`ridechaos_core::isa`] allows). Each
-//! choice is a copy of the same code (`equations.rs`) compiled with more registers and
-//! instructions; every operation is exactly rounded and none is fused, so every choice gives
-//! the same bits.
+//! [`ridechaos_core::isa`] allows). Each choice is a copy of the same code (`equations.rs`)
+//! compiled with more registers and instructions; every operation is exactly rounded and none
+//! is fused, so every choice gives the same bits.
 
 use ridechaos_core::isa;
 use ridechaos_core::lanes::Lane;

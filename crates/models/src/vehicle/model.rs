@@ -172,7 +172,7 @@ pub struct FullVehicle<R: Road = SineRoad> {
     coefficients: Coefficients<f64>,
     road_table: Option<RoadTable>,
     /// The instruction set of the right-hand side (the four corners side by side).
-    pub(super) isa: Isa,
+    isa: Isa,
 }
 
 /// The paper's model: the full vehicle on the sinusoidal road.
