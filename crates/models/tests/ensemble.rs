@@ -1,31 +1,13 @@
 //! Vehicles in SIMD lanes give, lane by lane, the bytes each vehicle gives alone.
 
+mod common;
+
+use common::{bits, Outcome};
 use ridechaos_core::integrate::Integrator;
-use ridechaos_core::simulation::{simulate_from, Trajectory, Window};
-use ridechaos_core::IntegrationError;
+use ridechaos_core::simulation::{simulate_from, Window};
 use ridechaos_models::vehicle::{
     simulate_vehicles, LaneWidth, Params, Seats, Vehicle, VehicleState, STATE_LEN,
 };
-
-type Outcome = Result<Trajectory<VehicleState>, IntegrationError>;
-
-/// Every byte of a result that a sweep uses.
-fn bits(outcome: &Outcome) -> Vec<u64> {
-    match outcome {
-        Err(IntegrationError::Diverged { t, .. }) => vec![u64::MAX, t.to_bits()],
-        Err(e) => panic!("unexpected {e}"),
-        Ok(t) => t
-            .section
-            .iter()
-            .chain(&t.states)
-            .chain([&t.final_state, &t.min_state, &t.max_state])
-            .flatten()
-            .chain(&t.section_times)
-            .map(|x| x.to_bits())
-            .chain([t.stats.evaluations])
-            .collect(),
-    }
-}
 
 /// A phase sweep with a point that diverges from its start among them.
 fn vehicles(seats: Seats, tabulated: bool) -> (Vec<Vehicle>, Vec<VehicleState>) {

@@ -1,34 +1,18 @@
 //! The baseline instruction set and the processor's widest give the same bytes: one vehicle
 //! alone (fixed and adaptive steps, with the contact tally), vehicles in four and eight SIMD
-//! lanes, and the maximal Lyapunov exponent by the tangent-linear model. One test in its own process, because the choice is global.
+//! lanes, and the maximal Lyapunov exponent by the tangent-linear model. One test in its own
+//! process, because the choice is global.
 
+mod common;
+
+use common::bits;
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::isa::set_baseline_only;
-use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Trajectory, Window};
-use ridechaos_core::IntegrationError;
+use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Window};
 use ridechaos_models::vehicle::{
-    simulate_vehicles, ContactTally, LaneWidth, Params, Seats, TyreContact, Vehicle, VehicleState,
-    STATE_LEN,
+    simulate_vehicles, ContactTally, LaneWidth, Params, Seats, TyreContact, Vehicle, STATE_LEN,
 };
-
-/// Every byte of a result, or the divergence time.
-fn bits(outcome: &Result<Trajectory<VehicleState>, IntegrationError>) -> Vec<u64> {
-    match outcome {
-        Err(IntegrationError::Diverged { t, .. }) => vec![u64::MAX, t.to_bits()],
-        Err(e) => panic!("unexpected {e}"),
-        Ok(t) => t
-            .section
-            .iter()
-            .chain(&t.states)
-            .chain([&t.final_state, &t.min_state, &t.max_state])
-            .flatten()
-            .chain(&t.times)
-            .map(|x| x.to_bits())
-            .chain([t.stats.evaluations, t.stats.accepted])
-            .collect(),
-    }
-}
 
 /// Everything the runs below compute, with vehicles built under the current choice.
 fn all_results() -> Vec<Vec<u64>> {
