@@ -258,6 +258,93 @@ impl<const N: usize, const L: usize> State for Bundle<N, L> {
     }
 }
 
+/// A state of `L` lanes that tells, lane by lane, whether it stayed bounded, so that a lane
+/// leaving the divergence bound is reported on its own while the others go on.
+pub trait LaneState<const L: usize>: State {
+    /// Lane by lane, whether every component is finite and at most `bound` in magnitude.
+    fn bounded_lanes(&self, bound: f64) -> [bool; L];
+}
+
+impl<const N: usize, const L: usize> LaneState<L> for Bundle<N, L> {
+    #[inline(always)]
+    fn bounded_lanes(&self, bound: f64) -> [bool; L] {
+        Bundle::bounded_lanes(self, bound)
+    }
+}
+
+/// `L` states of `N` components, each with one tangent vector, advanced in lock-step: row 0
+/// holds the states (lane by lane, as a [`Bundle`]), row 1 the tangent vectors. Lane `k` is
+/// the [`TangentState<N, 2>`](crate::state::TangentState) of copy `k` that the
+/// [`Variational`](crate::Variational) system carries for one tangent vector, component
+/// for component, so the integrators combine each lane exactly as they combine it alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
+pub struct TangentLanes<const N: usize, const L: usize>(pub [[Pack<L>; N]; 2]);
+
+impl<const N: usize, const L: usize> TangentLanes<N, L> {
+    /// Lane `k`: state `states[k]` with tangent vector `vectors[k]`; lanes beyond
+    /// `states.len()` repeat the last.
+    pub fn from_lanes(states: &[[f64; N]], vectors: &[[f64; N]]) -> Self {
+        TangentLanes([Bundle::from_lanes(states).0, Bundle::from_lanes(vectors).0])
+    }
+
+    /// The state of lane `k`.
+    #[inline]
+    pub fn state(&self, k: usize) -> [f64; N] {
+        std::array::from_fn(|i| self.0[0][i].0[k])
+    }
+
+    /// The tangent vector of lane `k`.
+    #[inline]
+    pub fn vector(&self, k: usize) -> [f64; N] {
+        std::array::from_fn(|i| self.0[1][i].0[k])
+    }
+
+    /// Replace the tangent vector of lane `k`.
+    #[inline]
+    pub fn set_vector(&mut self, k: usize, v: &[f64; N]) {
+        for (component, x) in self.0[1].iter_mut().zip(v) {
+            component.0[k] = *x;
+        }
+    }
+}
+
+impl<const N: usize, const L: usize> State for TangentLanes<N, L> {
+    #[inline]
+    fn zero() -> Self {
+        TangentLanes([[Pack([0.0; L]); N]; 2])
+    }
+    #[inline]
+    fn as_slice(&self) -> &[f64] {
+        // SAFETY: `Pack<L>` is a transparent `[f64; L]`, so `[[Pack<L>; N]; 2]` is
+        // `2 * N * L` contiguous `f64`s.
+        unsafe { std::slice::from_raw_parts(self.0.as_ptr().cast::<f64>(), 2 * N * L) }
+    }
+    #[inline]
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        // SAFETY: as in `as_slice`.
+        unsafe { std::slice::from_raw_parts_mut(self.0.as_mut_ptr().cast::<f64>(), 2 * N * L) }
+    }
+    /// Bounded while any lane is: lanes diverge on their own.
+    #[inline(always)]
+    fn is_bounded_by(&self, bound: f64) -> bool {
+        self.bounded_lanes(bound).iter().any(|&ok| ok)
+    }
+}
+
+impl<const N: usize, const L: usize> LaneState<L> for TangentLanes<N, L> {
+    #[inline(always)]
+    fn bounded_lanes(&self, bound: f64) -> [bool; L] {
+        let mut bounded = [true; L];
+        for component in self.0.as_flattened() {
+            for (ok, v) in bounded.iter_mut().zip(&component.0) {
+                *ok &= v.abs() <= bound;
+            }
+        }
+        bounded
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -330,6 +417,27 @@ mod tests {
             bits(x.select_negative(a, b)),
             bits(Pack([7.0, -8.0, 9.0, -0.0, 3.0, -4.0, -3.0, 0.5]))
         );
+    }
+
+    #[test]
+    fn tangent_lanes_hold_each_lane_as_its_state_and_vector() {
+        let mut x = TangentLanes::<2, 3>::from_lanes(&[[1.0, 2.0], [3.0, 4.0]], &[[5.0, 6.0]]);
+        assert_eq!(x.state(1), [3.0, 4.0]);
+        assert_eq!(x.state(2), [3.0, 4.0]);
+        assert_eq!(x.vector(2), [5.0, 6.0]);
+        // Storage: row 0 component-major, then row 1.
+        assert_eq!(
+            x.as_slice(),
+            &[1.0, 3.0, 3.0, 2.0, 4.0, 4.0, 5.0, 5.0, 5.0, 6.0, 6.0, 6.0]
+        );
+        x.set_vector(0, &[7.0, f64::NAN]);
+        assert_eq!(x.vector(1), [5.0, 6.0]);
+        assert_eq!(x.bounded_lanes(1e10), [false, true, true]);
+        x.0[0][0].0[1] = 2e10;
+        assert_eq!(x.bounded_lanes(1e10), [false, false, true]);
+        assert!(x.is_bounded_by(1e10));
+        x.0[1][1].0[2] = f64::INFINITY;
+        assert!(!x.is_bounded_by(1e10));
     }
 
     #[test]

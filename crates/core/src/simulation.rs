@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::error::IntegrationError;
 use crate::integrate::{integrate, Integrator, StepStats, Stepper};
 use crate::integrate::{Step, DIVERGENCE_BOUND};
-use crate::lanes::Bundle;
+use crate::lanes::{Bundle, LaneState};
 use crate::observe::{Control, Extremes, GridSampler, GridStream, Observer, SkipTransient};
 use crate::system::System;
 
@@ -259,13 +259,13 @@ fn run<S: System, O: Observer<S::State>>(
 }
 
 /// Records, lane by lane, the first step end at which a lane left the divergence bound.
-struct LaneDivergence<const L: usize> {
-    diverged_at: [Option<f64>; L],
+pub(crate) struct LaneDivergence<const L: usize> {
+    pub(crate) diverged_at: [Option<f64>; L],
 }
 
-impl<const N: usize, const L: usize> Observer<Bundle<N, L>> for LaneDivergence<L> {
+impl<X: LaneState<L>, const L: usize> Observer<X> for LaneDivergence<L> {
     #[inline(always)]
-    fn on_step(&mut self, step: &Step<'_, Bundle<N, L>>) -> Control {
+    fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         let bounded = step.y.bounded_lanes(DIVERGENCE_BOUND);
         for (at, ok) in self.diverged_at.iter_mut().zip(bounded) {
             if at.is_none() && !ok {

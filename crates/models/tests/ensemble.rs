@@ -245,3 +245,77 @@ fn unilateral_sweep_points_lift_off_differ_from_bilateral_and_match_one_by_one()
         .count();
     assert_eq!(differing, values.len(), "the laws gave the same outcomes");
 }
+
+#[test]
+fn maximal_exponents_in_lanes_reproduce_each_vehicle_alone_whatever_the_width() {
+    use ridechaos_core::analysis::lyapunov::{max_exponent_from, LyapunovSettings};
+    use ridechaos_models::vehicle::max_exponents;
+    let steps = 64;
+    let settings = LyapunovSettings {
+        integrator: Integrator::Rk4 {
+            steps_per_period: steps,
+        },
+        transient_periods: 0,
+        periods: 40,
+        ..LyapunovSettings::default()
+    };
+    for seats in [Seats::all(), Seats::none()] {
+        for tabulated in [false, true] {
+            let (mut vehicles, mut starts) = vehicles(seats, tabulated);
+            // A point with another forcing period (it cannot share lanes) in the middle.
+            let mut other = Vehicle::new(
+                &Params {
+                    freq: 2.0,
+                    ..Params::default()
+                },
+                seats,
+            )
+            .unwrap();
+            if tabulated {
+                assert!(other.tabulate_road(64));
+            }
+            vehicles.insert(3, other);
+            starts.insert(3, [0.0; STATE_LEN]);
+            // Start from the end of a short transient, at a whole number of periods.
+            let t1 = 4.0 / Params::default().freq;
+            let window = Window {
+                transient_periods: 4,
+                kept_periods: 0,
+                samples_per_period: 0,
+                max_step: f64::INFINITY,
+            };
+            let starts: Vec<VehicleState> = vehicles
+                .iter()
+                .zip(&starts)
+                .map(
+                    |(v, y0)| match simulate_from(v, &settings.integrator, 0.0, *y0, &window) {
+                        Ok(t) => t.final_state,
+                        Err(_) => *y0,
+                    },
+                )
+                .collect();
+            let refs: Vec<&Vehicle> = vehicles.iter().collect();
+            let alone: Vec<String> = refs
+                .iter()
+                .zip(&starts)
+                .map(|(v, y)| format!("{:?}", max_exponent_from(*v, t1, *y, &settings)))
+                .collect();
+            assert!(
+                alone[10].contains("Diverged"),
+                "the point started far away diverges"
+            );
+            assert_eq!(alone.iter().filter(|a| a.contains("Diverged")).count(), 1);
+            for width in [LaneWidth::One, LaneWidth::Four, LaneWidth::Eight] {
+                let lanes = max_exponents(&refs, t1, &starts, &settings, width);
+                assert_eq!(lanes.len(), refs.len());
+                for (i, (l, a)) in lanes.iter().zip(&alone).enumerate() {
+                    // Debug prints every float with round-trip digits.
+                    assert!(
+                        format!("{l:?}") == *a,
+                        "{seats}, {width:?}, point {i}, table {tabulated}"
+                    );
+                }
+            }
+        }
+    }
+}

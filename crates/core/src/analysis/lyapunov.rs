@@ -26,8 +26,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::error::IntegrationError;
-use crate::integrate::{integrate, Integrator, Stepper};
-use crate::simulation::time_scale;
+use crate::integrate::{integrate, Integrator, Stepper, DIVERGENCE_BOUND};
+use crate::lanes::TangentLanes;
+use crate::simulation::{time_scale, LaneDivergence};
 use crate::state::{State, TangentState};
 use crate::system::{Linearized, System, Variational};
 
@@ -337,6 +338,93 @@ fn exponents_from<S: Linearized<N>, const N: usize, const M: usize>(
         }
     })?;
     Ok(finish("qr", growth, period))
+}
+
+/// [`max_exponent_from`] for up to `L` copies of a problem side by side, one per SIMD lane:
+/// `system` is their variational system in lanes (row 0 of [`TangentLanes`] the states, row
+/// 1 one tangent vector each, as [`Variational`] carries it for one copy), `dim` the active
+/// components of one copy and `starts[k]` copy `k`'s state at `t1` (a multiple of the
+/// forcing period; `starts.len() <= L`, further lanes are padding).
+///
+/// Lane `k` gets exactly what [`max_exponent_from`] gives copy `k` alone, bit for bit: the
+/// same exponent, running estimates and block statistics, or the same divergence error (a
+/// lane that diverges stops being renormalised and never affects the others). The lanes
+/// share their steps, so the integrator must have a fixed step (RK4); `None` for an adaptive
+/// one, whose step sizes depend on each copy's own error.
+pub fn max_exponents_in_lanes<S, const N: usize, const L: usize>(
+    system: &S,
+    dim: usize,
+    t1: f64,
+    starts: &[[f64; N]],
+    settings: &LyapunovSettings,
+) -> Option<Vec<Result<LyapunovExponents, IntegrationError>>>
+where
+    S: System<State = TangentLanes<N, L>>,
+{
+    if !matches!(settings.integrator, Integrator::Rk4 { .. }) || starts.is_empty() {
+        return None;
+    }
+    let lanes = starts.len().min(L);
+    let period = time_scale(system);
+    let direction = initial_directions::<N>(dim, 1, settings.seed)[0];
+    let x0 = TangentLanes::from_lanes(&starts[..lanes], &[direction]);
+    // As `renormalised_run` does for one copy, lane by lane.
+    let interval = period * settings.renormalise_every.max(1) as f64;
+    let count = settings.periods / settings.renormalise_every.max(1);
+    let mut stepper = settings
+        .integrator
+        .stepper(t1, x0, period, settings.max_step);
+    let mut times = Vec::with_capacity(count as usize);
+    let mut cumulative = vec![Vec::with_capacity(count as usize); lanes];
+    let mut sums = vec![0.0; lanes];
+    let mut divergence = LaneDivergence {
+        diverged_at: [None; L],
+    };
+    let mut failure = None;
+    for n in 1..=count {
+        let t_next = t1 + n as f64 * interval;
+        if let Err(e) = integrate(system, &mut stepper, t_next, &mut divergence) {
+            // Every lane left the bound at once (or the step failed): those still running
+            // end with this error.
+            failure = Some(e);
+            break;
+        }
+        let mut x = *Stepper::<S>::y(&stepper);
+        for k in 0..lanes {
+            if divergence.diverged_at[k].is_some() {
+                continue;
+            }
+            let mut v = [x.vector(k)];
+            let mut norm = [0.0];
+            gram_schmidt(&mut v, dim, &mut norm);
+            x.set_vector(k, &v[0]);
+            sums[k] += norm[0].ln();
+            cumulative[k].push(sums[k]);
+        }
+        times.push(n as f64 * interval);
+        Stepper::<S>::reset(&mut stepper, t_next, x);
+    }
+    let results = cumulative
+        .into_iter()
+        .enumerate()
+        .map(|(k, cumulative)| {
+            if let Some(t) = divergence.diverged_at[k] {
+                return Err(IntegrationError::Diverged {
+                    t,
+                    bound: DIVERGENCE_BOUND,
+                });
+            }
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            let growth = Growth {
+                times: times.clone(),
+                cumulative: vec![cumulative],
+            };
+            Ok(finish("tangent", growth, period))
+        })
+        .collect();
+    Some(results)
 }
 
 /// A system integrated twice: row 0 the reference trajectory, row 1 a neighbour.

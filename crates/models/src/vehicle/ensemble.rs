@@ -3,10 +3,15 @@
 //! [`Pack`]s. Each lane computes exactly what the vehicle computes alone (same operations,
 //! same order), so the results do not depend on the lane width or on the instruction set.
 
+use std::borrow::Borrow;
+
+use ridechaos_core::analysis::lyapunov::{
+    max_exponent_from, max_exponents_in_lanes, LyapunovExponents, LyapunovSettings,
+};
 use ridechaos_core::integrate::Integrator;
-use ridechaos_core::lanes::{Bundle, Lane, Pack};
+use ridechaos_core::lanes::{Bundle, Lane, Pack, TangentLanes};
 use ridechaos_core::simulation::{simulate_from, simulate_lanes, time_scale, Trajectory, Window};
-use ridechaos_core::{IntegrationError, System};
+use ridechaos_core::{IntegrationError, State, System};
 
 use super::equations::Coefficients;
 use super::isa::Isa;
@@ -99,6 +104,31 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
         })
     }
 
+    /// `then(heights, rates)` of the road under every lane's tyres at `t` (s): from the
+    /// lanes' road tables on their grid, else from each vehicle's road.
+    #[inline(always)]
+    fn with_road_inputs(&self, t: f64, then: impl FnOnce(&[Pack<L>; 4], &[Pack<L>; 4])) {
+        let tabulated = self
+            .road_table
+            .as_ref()
+            .and_then(|(grid, entries)| grid.index(t).map(|i| &entries[i]));
+        if let Some([height, rate]) = tabulated {
+            return then(height, rate);
+        }
+        let mut height = [Pack::splat(0.0); 4];
+        let mut rate = [Pack::splat(0.0); 4];
+        for (k, vehicle) in self.vehicles.iter().enumerate() {
+            let road = vehicle.road_inputs(t);
+            for (lanes, value) in height.iter_mut().zip(road.height) {
+                lanes.0[k] = value;
+            }
+            for (lanes, value) in rate.iter_mut().zip(road.rate) {
+                lanes.0[k] = value;
+            }
+        }
+        then(&height, &rate)
+    }
+
     #[inline(always)]
     fn evaluate(
         &self,
@@ -124,25 +154,9 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
 
     #[inline]
     fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
-        let tabulated = self
-            .road_table
-            .as_ref()
-            .and_then(|(grid, entries)| grid.index(t).map(|i| &entries[i]));
-        if let Some([height, rate]) = tabulated {
-            return self.evaluate(height, rate, &y.0, &mut out.0);
-        }
-        let mut height = [Pack::splat(0.0); 4];
-        let mut rate = [Pack::splat(0.0); 4];
-        for (k, vehicle) in self.vehicles.iter().enumerate() {
-            let road = vehicle.road_inputs(t);
-            for (lanes, value) in height.iter_mut().zip(road.height) {
-                lanes.0[k] = value;
-            }
-            for (lanes, value) in rate.iter_mut().zip(road.rate) {
-                lanes.0[k] = value;
-            }
-        }
-        self.evaluate(&height, &rate, &y.0, &mut out.0)
+        self.with_road_inputs(t, |height, rate| {
+            self.evaluate(height, rate, &y.0, &mut out.0)
+        })
     }
 
     fn dim(&self) -> usize {
@@ -152,6 +166,109 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
     fn forcing_period(&self) -> Option<f64> {
         self.period
     }
+}
+
+/// The variational system of an ensemble: lane by lane, the vehicle's state and one tangent
+/// vector carried by its linearised flow, as [`Variational`](ridechaos_core::Variational)
+/// carries one for a vehicle alone (the same bits).
+struct TangentEnsemble<'e, 'a, R: Road, const L: usize>(&'e VehicleEnsemble<'a, R, L>);
+
+impl<R: Road, const L: usize> System for TangentEnsemble<'_, '_, R, L> {
+    type State = TangentLanes<STATE_LEN, L>;
+
+    #[inline]
+    fn rhs(&self, t: f64, y: &Self::State) -> Self::State {
+        let mut out = TangentLanes::zero();
+        self.rhs_into(t, y, &mut out);
+        out
+    }
+
+    #[inline]
+    fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
+        let ensemble = self.0;
+        let [f_out, jv_out] = &mut out.0;
+        ensemble.with_road_inputs(t, |height, rate| {
+            let c = &ensemble.coefficients;
+            ensemble
+                .isa
+                .tangent_into(c, height, rate, &y.0[0], &y.0[1], f_out, jv_out)
+        })
+    }
+
+    fn dim(&self) -> usize {
+        2 * self.0.dim
+    }
+
+    fn forcing_period(&self) -> Option<f64> {
+        self.0.period
+    }
+}
+
+/// The maximal exponent of every vehicle, each measured from its state `starts[k]` at `t1`
+/// (a multiple of its forcing period) as [`max_exponent_from`] measures it alone, `width` at
+/// a time in SIMD lanes where consecutive vehicles can share them (same seats, spring laws
+/// and forcing period) and the integrator has a fixed step. The results are the same bits
+/// for every width.
+pub fn max_exponents<R: Road>(
+    vehicles: &[&FullVehicle<R>],
+    t1: f64,
+    starts: &[VehicleState],
+    settings: &LyapunovSettings,
+    width: LaneWidth,
+) -> Vec<Result<LyapunovExponents, IntegrationError>> {
+    let mut results = Vec::with_capacity(vehicles.len());
+    let mut next = 0;
+    while next < vehicles.len() {
+        let end = next + lane_group_len(&vehicles[next..], width.lanes());
+        let (group, starts) = (&vehicles[next..end], &starts[next..end]);
+        let in_lanes = match width {
+            LaneWidth::Eight if group.len() > 1 => {
+                exponents_in_lanes::<R, 8>(group, t1, starts, settings)
+            }
+            LaneWidth::Four | LaneWidth::Eight if group.len() > 1 => {
+                exponents_in_lanes::<R, 4>(group, t1, starts, settings)
+            }
+            _ => None,
+        };
+        match in_lanes {
+            Some(lanes) => results.extend(lanes),
+            None => results.extend(
+                group
+                    .iter()
+                    .zip(starts)
+                    .map(|(v, y)| max_exponent_from(*v, t1, *y, settings)),
+            ),
+        }
+        next = end;
+    }
+    results
+}
+
+/// How many vehicles from the first of `vehicles` (at most `lanes`) can share lanes: the
+/// same forcing period, seats and spring laws.
+fn lane_group_len<R: Road, V: Borrow<FullVehicle<R>>>(vehicles: &[V], lanes: usize) -> usize {
+    let first = vehicles[0].borrow();
+    let mut end = 1;
+    while end < vehicles.len() && end < lanes {
+        let other = vehicles[end].borrow();
+        let same_period = time_scale(first).to_bits() == time_scale(other).to_bits();
+        if !(same_period && first.coefficients().lanes_with(other.coefficients())) {
+            break;
+        }
+        end += 1;
+    }
+    end
+}
+
+fn exponents_in_lanes<R: Road, const L: usize>(
+    group: &[&FullVehicle<R>],
+    t1: f64,
+    starts: &[VehicleState],
+    settings: &LyapunovSettings,
+) -> Option<Vec<Result<LyapunovExponents, IntegrationError>>> {
+    let ensemble = VehicleEnsemble::<R, L>::new(group)?;
+    let dim = ensemble.dim;
+    max_exponents_in_lanes(&TangentEnsemble(&ensemble), dim, t1, starts, settings)
 }
 
 /// Simulate every vehicle from its start over `window`, as [`simulate_from`] from `t = 0`
@@ -168,16 +285,7 @@ pub fn simulate_vehicles<R: Road>(
     let mut results = Vec::with_capacity(vehicles.len());
     let mut next = 0;
     while next < vehicles.len() {
-        let mut end = next + 1;
-        let lanes = width.lanes();
-        while end < vehicles.len() && end - next < lanes {
-            let (a, b) = (&vehicles[next], &vehicles[end]);
-            let same_period = time_scale(a).to_bits() == time_scale(b).to_bits();
-            if !(same_period && a.coefficients().lanes_with(b.coefficients())) {
-                break;
-            }
-            end += 1;
-        }
+        let end = next + lane_group_len(&vehicles[next..], width.lanes());
         let group: Vec<&FullVehicle<R>> = vehicles[next..end].iter().collect();
         let starts = &starts[next..end];
         match width {

@@ -8,7 +8,7 @@ use ridechaos_core::lanes::Lane;
 
 use super::equations::Coefficients;
 use super::model::STATE_LEN;
-use super::tangent::Factors;
+use super::tangent::{jvp_into, Factors};
 
 /// An instruction set of the processor.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,6 +100,88 @@ impl Isa {
         }
         c.linearize_into(height, rate, y, out, factors)
     }
+}
+
+/// `f(y)` into `f_out` and `J v` into `jv_out` from one linearisation (lanes of
+/// vehicles, for the tangent dynamics in lanes); the bits of
+/// [`Isa::linearize_into`] followed by the vehicle's own `J v`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn tangent_into<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+    v: &[T; STATE_LEN],
+    f_out: &mut [T; STATE_LEN],
+    jv_out: &mut [T; STATE_LEN],
+) {
+    let mut factors = Factors::zero();
+    c.linearize_into(height, rate, y, f_out, &mut factors);
+    jvp_into(c, &factors, v, jv_out);
+}
+
+impl Isa {
+    /// [`tangent_into`] compiled for this instruction set.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn tangent_into<T: Lane>(
+        self,
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        v: &[T; STATE_LEN],
+        f_out: &mut [T; STATE_LEN],
+        jv_out: &mut [T; STATE_LEN],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: `detect_for` chose an instruction set the processor has.
+            match self {
+                Isa::Avx512 => unsafe {
+                    return tangent_avx512(c, height, rate, y, v, f_out, jv_out);
+                },
+                Isa::Avx2 => unsafe {
+                    return tangent_avx2(c, height, rate, y, v, f_out, jv_out);
+                },
+                Isa::Baseline => {}
+            }
+        }
+        tangent_into(c, height, rate, y, v, f_out, jv_out)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn tangent_avx512<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+    v: &[T; STATE_LEN],
+    f_out: &mut [T; STATE_LEN],
+    jv_out: &mut [T; STATE_LEN],
+) {
+    tangent_into(c, height, rate, y, v, f_out, jv_out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn tangent_avx2<T: Lane>(
+    c: &Coefficients<T>,
+    height: &[T; 4],
+    rate: &[T; 4],
+    y: &[T; STATE_LEN],
+    v: &[T; STATE_LEN],
+    f_out: &mut [T; STATE_LEN],
+    jv_out: &mut [T; STATE_LEN],
+) {
+    tangent_into(c, height, rate, y, v, f_out, jv_out)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -24,7 +24,7 @@ pub use contact_stats::{
     contact_column_names, contact_columns, contact_lines, ContactStats, ContactTally, WheelContact,
 };
 pub use coords::Coord;
-pub use ensemble::{simulate_vehicles, LaneWidth, VehicleEnsemble};
+pub use ensemble::{max_exponents, simulate_vehicles, LaneWidth, VehicleEnsemble};
 pub use model::{
     CornerReading, CornerStatics, FullVehicle, Power, Scalar, Vehicle, VehicleState, STATE_LEN,
 };

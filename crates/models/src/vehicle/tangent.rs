@@ -7,6 +7,8 @@
 //! `n |u|^(n-1)` (zero where the force law is zero), and a unilateral tyre off the road
 //! transmits nothing, so its row has no tyre terms.
 
+use ridechaos_core::lanes::Lane;
+
 use super::equations::Coefficients;
 use super::model::{VehicleState, STATE_LEN};
 
@@ -72,53 +74,94 @@ impl<'a> VehicleLinearization<'a> {
 
     fn jvps_with_seats<const NP: usize>(&self, vs: &[VehicleState], out: &mut [VehicleState]) {
         for (v, o) in vs.iter().zip(out) {
-            self.jvp_with_seats::<NP>(v, o);
+            jvp_with_seats::<f64, NP>(self.coefficients, &self.factors, v, o);
         }
     }
+}
 
-    /// The derivative of the right-hand side in `equations.rs` along `d`, term by term,
-    /// written into `out` (every slot).
-    #[inline(always)]
-    fn jvp_with_seats<const NP: usize>(&self, d: &VehicleState, out: &mut VehicleState) {
-        let c = self.coefficients;
-        let f = &self.factors;
-        let dof = 7 + NP;
-        let dq: [f64; 7] = std::array::from_fn(|i| d[NP + i]);
-        let dv: [f64; 7] = std::array::from_fn(|i| d[dof + NP + i]);
-        let d_sin_phi = f.cos_phi * dq[1];
-        let d_sin_theta = f.cos_theta * dq[2];
-        let d_roll_rate = f.cos_phi * dv[1] + f.roll_rate_by_roll * dq[1];
-        let d_pitch_rate = f.cos_theta * dv[2] + f.pitch_rate_by_pitch * dq[2];
-        let point = |x: f64, y: f64| {
-            (
-                dq[0] + d_sin_phi * y - d_sin_theta * x,
-                dv[0] + d_roll_rate * y - d_pitch_rate * x,
-            )
-        };
-        *out = [0.0; STATE_LEN];
-        let (mut heave, mut roll, mut pitch) = (0.0, 0.0, 0.0);
-        for s in 0..NP {
-            let (disp, vel) = point(c.seat_x[s], c.seat_y[s]);
-            let elastic =
-                (d[s] - disp) * c.seat_stiffness[s] + (d[dof + s] - vel) * c.seat_damping[s];
-            out[dof + s] = -elastic * c.seat_inv_mass[s];
-            heave += elastic;
-            roll += elastic * c.seat_y[s];
-            pitch -= elastic * c.seat_x[s];
+impl<T: Lane> Factors<T> {
+    /// Every factor zero (to be written by a linearisation).
+    pub fn zero() -> Self {
+        let zero = T::splat(0.0);
+        Factors {
+            cos_phi: zero,
+            cos_theta: zero,
+            roll_rate_by_roll: zero,
+            pitch_rate_by_pitch: zero,
+            roll_moment_by_roll: zero,
+            pitch_moment_by_pitch: zero,
+            suspension_stiffness: [zero; 4],
+            suspension_damping: [zero; 4],
+            tyre_stiffness: [zero; 4],
+            tyre_damping: [zero; 4],
         }
-        for j in 0..4 {
-            let (disp, vel) = point(c.corner_x[j], c.corner_y[j]);
-            let suspension = (disp - dq[3 + j]) * f.suspension_stiffness[j]
-                + (vel - dv[3 + j]) * f.suspension_damping[j];
-            heave -= suspension;
-            roll -= suspension * c.corner_y[j];
-            pitch += suspension * c.corner_x[j];
-            let tyre = dq[3 + j] * f.tyre_stiffness[j] + dv[3 + j] * f.tyre_damping[j];
-            out[dof + NP + 3 + j] = (suspension - tyre) * c.inv_unsprung_mass[j];
-        }
-        out[..dof].copy_from_slice(&d[dof..2 * dof]);
-        out[dof + NP] = heave * c.inv_m_s;
-        out[dof + NP + 1] = (roll * f.cos_phi + f.roll_moment_by_roll * dq[1]) * c.inv_i_phi;
-        out[dof + NP + 2] = (pitch * f.cos_theta + f.pitch_moment_by_pitch * dq[2]) * c.inv_i_theta;
     }
+}
+
+/// `out = J d` for the Jacobian whose nonlinear terms are `f` (one lane per vehicle, any
+/// lane type): what [`VehicleLinearization::jvp`] computes for each lane.
+#[inline(always)]
+pub(super) fn jvp_into<T: Lane>(
+    c: &Coefficients<T>,
+    f: &Factors<T>,
+    d: &[T; STATE_LEN],
+    out: &mut [T; STATE_LEN],
+) {
+    // One copy per seat count, as for the right-hand side.
+    match c.seats {
+        0 => jvp_with_seats::<T, 0>(c, f, d, out),
+        1 => jvp_with_seats::<T, 1>(c, f, d, out),
+        2 => jvp_with_seats::<T, 2>(c, f, d, out),
+        3 => jvp_with_seats::<T, 3>(c, f, d, out),
+        _ => jvp_with_seats::<T, 4>(c, f, d, out),
+    }
+}
+
+/// The derivative of the right-hand side in `equations.rs` along `d`, term by term,
+/// written into `out` (every slot).
+#[inline(always)]
+fn jvp_with_seats<T: Lane, const NP: usize>(
+    c: &Coefficients<T>,
+    f: &Factors<T>,
+    d: &[T; STATE_LEN],
+    out: &mut [T; STATE_LEN],
+) {
+    let dof = 7 + NP;
+    let dq: [T; 7] = std::array::from_fn(|i| d[NP + i]);
+    let dv: [T; 7] = std::array::from_fn(|i| d[dof + NP + i]);
+    let d_sin_phi = f.cos_phi * dq[1];
+    let d_sin_theta = f.cos_theta * dq[2];
+    let d_roll_rate = f.cos_phi * dv[1] + f.roll_rate_by_roll * dq[1];
+    let d_pitch_rate = f.cos_theta * dv[2] + f.pitch_rate_by_pitch * dq[2];
+    let point = |x: T, y: T| {
+        (
+            dq[0] + d_sin_phi * y - d_sin_theta * x,
+            dv[0] + d_roll_rate * y - d_pitch_rate * x,
+        )
+    };
+    let zero = T::splat(0.0);
+    *out = [zero; STATE_LEN];
+    let (mut heave, mut roll, mut pitch) = (zero, zero, zero);
+    for s in 0..NP {
+        let (disp, vel) = point(c.seat_x[s], c.seat_y[s]);
+        let elastic = (d[s] - disp) * c.seat_stiffness[s] + (d[dof + s] - vel) * c.seat_damping[s];
+        out[dof + s] = -elastic * c.seat_inv_mass[s];
+        heave = heave + elastic;
+        roll = roll + elastic * c.seat_y[s];
+        pitch = pitch - elastic * c.seat_x[s];
+    }
+    for j in 0..4 {
+        let (disp, vel) = point(c.corner_x[j], c.corner_y[j]);
+        let suspension = (disp - dq[3 + j]) * f.suspension_stiffness[j]
+            + (vel - dv[3 + j]) * f.suspension_damping[j];
+        heave = heave - suspension;
+        roll = roll - suspension * c.corner_y[j];
+        pitch = pitch + suspension * c.corner_x[j];
+        let tyre = dq[3 + j] * f.tyre_stiffness[j] + dv[3 + j] * f.tyre_damping[j];
+        out[dof + NP + 3 + j] = (suspension - tyre) * c.inv_unsprung_mass[j];
+    }
+    out[..dof].copy_from_slice(&d[dof..2 * dof]);
+    out[dof + NP] = heave * c.inv_m_s;
+    out[dof + NP + 1] = (roll * f.cos_phi + f.roll_moment_by_roll * dq[1]) * c.inv_i_phi;
+    out[dof + NP + 2] = (pitch * f.cos_theta + f.pitch_moment_by_pitch * dq[2]) * c.inv_i_theta;
 }
