@@ -1,12 +1,16 @@
-//! Wall time of one 1000-period trajectory and of a 121-point phase sweep (500 periods) on
-//! this machine, one vehicle at a time and in lanes. `cargo run --release --example
-//! lanes_speed -p ridechaos-models`.
+//! Wall time of one 1000-period trajectory, of a 121-point phase sweep (500 periods) and of
+//! 16 points' maximal exponents (1000 periods, one thread) on this machine, one vehicle at a
+//! time and in lanes. `cargo run --release --example lanes_speed -p ridechaos-models`
+//! (argument `1`, `4` or `8`: that sweep width alone, once; `exponent`: the exponents alone).
 
 use std::time::Instant;
 
+use ridechaos_core::analysis::lyapunov::LyapunovSettings;
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::simulation::{simulate, Window};
-use ridechaos_models::vehicle::{simulate_vehicles, LaneWidth, Params, Seats, Vehicle, STATE_LEN};
+use ridechaos_models::vehicle::{
+    max_exponents, simulate_vehicles, LaneWidth, Params, Seats, Vehicle, STATE_LEN,
+};
 
 fn best(f: &mut dyn FnMut()) -> f64 {
     (0..3)
@@ -59,6 +63,9 @@ fn main() {
         .collect();
     let starts = vec![[0.0; STATE_LEN]; vehicles.len()];
     for width in [LaneWidth::One, LaneWidth::Four, LaneWidth::Eight] {
+        if only.as_deref() == Some("exponent") {
+            break;
+        }
         if let Some(w) = &only {
             if *w != width.lanes().to_string() {
                 continue;
@@ -84,5 +91,33 @@ fn main() {
             });
         });
         println!("sweep 121 x 500 T, 2 threads, {width:?}: {s:.3} s");
+    }
+    // Exponents from the end of a 300-period transient (one thread).
+    let settings = LyapunovSettings {
+        transient_periods: 0,
+        ..LyapunovSettings::default()
+    };
+    let transient = Window {
+        kept_periods: 0,
+        ..sweep
+    };
+    let points: Vec<&Vehicle> = vehicles.iter().step_by(7).take(16).collect();
+    let settled: Vec<_> = points
+        .iter()
+        .map(|v| {
+            simulate(*v, &integrator, [0.0; STATE_LEN], &transient)
+                .unwrap()
+                .final_state
+        })
+        .collect();
+    let t1 = 300.0 / Params::default().freq;
+    for width in [LaneWidth::One, LaneWidth::Four, LaneWidth::Eight] {
+        if only.as_deref().is_some_and(|w| w != "exponent") {
+            break;
+        }
+        let s = best(&mut || {
+            max_exponents(&points, t1, &settled, &settings, width);
+        });
+        println!("maximal exponent, 16 points x 1000 T, one thread, {width:?}: {s:.3} s");
     }
 }
