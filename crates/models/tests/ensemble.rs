@@ -123,51 +123,63 @@ fn sweep_points_in_lanes_give_the_outcomes_computed_one_by_one() {
     use ridechaos_models::vehicle::{Coord, VehicleTask};
     let seats = Seats::all();
     let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
-    let coords = ["z_s", "theta"]
+    let coords: Vec<Coord> = ["z_s", "theta"]
         .iter()
         .map(|name| Coord {
             name: name.to_string(),
             index: vehicle.index_of(name).unwrap(),
         })
         .collect();
-    let settings = PointSettings {
-        integrator: Integrator::Rk4 {
-            steps_per_period: 100,
-        },
-        transient: 20,
-        periods: 30,
-        min_transient_s: 0.0,
-        min_window_s: 0.0,
-        max_step: f64::INFINITY,
-        lyapunov: false,
-    };
-    let task = VehicleTask::new(
-        Params::default(),
-        seats,
-        vec!["phase_fr".into(), "amp".into()],
-        coords,
-        settings,
-        seats.dof(),
-    );
-    // Phases and amplitudes, and a point whose parameters are refused (negative amplitude).
-    let values: Vec<Vec<f64>> = (0..11)
-        .map(|i| {
-            let amp = match i {
-                4 => 0.5,
-                7 => -1.0,
-                _ => 0.05,
-            };
-            vec![36.0 * i as f64, amp]
-        })
-        .collect();
-    let start = [0.0; STATE_LEN];
-    let batch = task.compute_batch(&values, &start);
-    for (v, b) in values.iter().zip(&batch) {
-        let alone = task.compute(v, &start);
-        // Debug prints every float with round-trip digits.
-        assert_eq!(format!("{b:?}"), format!("{alone:?}"), "point {v:?}");
+    // With the exponent at every point too: then computed side by side in lanes.
+    for lyapunov in [false, true] {
+        let settings = PointSettings {
+            integrator: Integrator::Rk4 {
+                steps_per_period: 100,
+            },
+            transient: 20,
+            periods: 30,
+            min_transient_s: 0.0,
+            min_window_s: 0.0,
+            max_step: f64::INFINITY,
+            lyapunov,
+        };
+        let task = VehicleTask::new(
+            Params::default(),
+            seats,
+            vec!["phase_fr".into(), "amp".into()],
+            coords.clone(),
+            settings,
+            seats.dof(),
+        );
+        // Phases and amplitudes, and a point whose parameters are refused (negative amplitude).
+        let values: Vec<Vec<f64>> = (0..11)
+            .map(|i| {
+                let amp = match i {
+                    4 => 0.5,
+                    7 => -1.0,
+                    _ => 0.05,
+                };
+                vec![36.0 * i as f64, amp]
+            })
+            .collect();
+        let start = [0.0; STATE_LEN];
+        let batch = task.compute_batch(&values, &start);
+        for (v, b) in values.iter().zip(&batch) {
+            let alone = task.compute(v, &start);
+            // Debug prints every float with round-trip digits.
+            assert_eq!(format!("{b:?}"), format!("{alone:?}"), "point {v:?}");
+        }
+        assert!(batch[7].is_err() && batch.iter().filter(|b| b.is_ok()).count() == 10);
+        let with_exponent = batch
+            .iter()
+            .filter(|b| b.as_ref().is_ok_and(|(o, _)| o.mle_per_s.is_some()))
+            .count();
+        assert_eq!(
+            with_exponent,
+            if lyapunov { 10 } else { 0 },
+            "lyapunov {lyapunov}"
+        );
     }
-    assert!(batch[7].is_err() && batch.iter().filter(|b| b.is_ok()).count() == 10);
 }
 
 #[test]

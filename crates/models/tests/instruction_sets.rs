@@ -1,7 +1,7 @@
 //! The baseline instruction set and the processor's widest give the same bytes: one vehicle
 //! alone (fixed and adaptive steps, with the contact tally), vehicles in four and eight SIMD
-//! lanes, and the maximal Lyapunov exponent by the tangent-linear model. One test in its own
-//! process, because the choice is global.
+//! lanes, and the maximal Lyapunov exponent by the tangent-linear model, alone and in lanes.
+//! One test in its own process, because the choice is global.
 
 mod common;
 
@@ -11,7 +11,8 @@ use ridechaos_core::integrate::Integrator;
 use ridechaos_core::isa::set_baseline_only;
 use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Window};
 use ridechaos_models::vehicle::{
-    simulate_vehicles, ContactTally, LaneWidth, Params, Seats, TyreContact, Vehicle, STATE_LEN,
+    max_exponents, simulate_vehicles, ContactTally, LaneWidth, Params, Seats, TyreContact, Vehicle,
+    STATE_LEN,
 };
 
 /// Everything the runs below compute, with vehicles built under the current choice.
@@ -74,6 +75,23 @@ fn all_results() -> Vec<Vec<u64>> {
                     .flatten()
                     .map(|x| x.to_bits())
                     .collect(),
+            );
+        }
+        // The tangent dynamics in four and eight lanes (unilateral tyres, the diverging
+        // point among them), from a state after a short run.
+        let refs: Vec<&Vehicle> = vehicles.iter().collect();
+        let t1 = 7.0 / Params::default().freq;
+        let later: Vec<_> = simulate_vehicles(&vehicles, &rk4, &starts, &window, LaneWidth::One)
+            .iter()
+            .zip(&starts)
+            .map(|(t, y0)| t.as_ref().map_or(*y0, |t| t.final_state))
+            .collect();
+        for width in [LaneWidth::Four, LaneWidth::Eight] {
+            let lanes = max_exponents(&refs, t1, &later, &settings, width);
+            results.extend(
+                lanes
+                    .iter()
+                    .map(|e| format!("{e:?}").bytes().map(u64::from).collect()),
             );
         }
         for (vehicle, start) in vehicles.iter().zip(&starts).take(4) {

@@ -40,7 +40,7 @@
 
 use serde::Serialize;
 
-use super::lyapunov::{max_exponent_from, Convergence, LyapunovSettings};
+use super::lyapunov::{max_exponent_from, Convergence, LyapunovExponents, LyapunovSettings};
 use super::period::{detect_period, PeriodParams, Periodicity};
 use super::rotation::{rotation_number, RotationNumber};
 use super::spectrum::{periodogram, PeriodogramParams};
@@ -390,6 +390,69 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
     settings: &ClassifySettings,
     indicators: Indicators,
 ) -> Classification {
+    match classify_until_exponent(system, integrator, trajectory, window, settings, indicators) {
+        Stage::Done(c) => c,
+        Stage::NeedsExponent(pending) => {
+            let request = exponent_request(integrator, trajectory, window, settings);
+            let exponent = max_exponent_from(system, request.t1, request.start, &request.settings);
+            finish_classification(
+                system, integrator, trajectory, window, settings, pending, exponent,
+            )
+        }
+    }
+}
+
+/// Where a classification stands before its maximal exponent: see
+/// [`classify_until_exponent`].
+pub enum Stage {
+    /// Decided without the exponent.
+    Done(Classification),
+    /// Waiting for the exponent [`exponent_request`] describes.
+    NeedsExponent(PendingClassification),
+}
+
+/// A classification waiting for its maximal exponent (see [`finish_classification`]).
+#[derive(Debug, Clone)]
+pub struct PendingClassification {
+    evidence: Evidence,
+    then: AfterExponent,
+}
+
+/// What the exponent completes.
+#[derive(Debug, Clone, Copy)]
+enum AfterExponent {
+    /// The section repeats with this period, with orbit confirmation off: undetermined.
+    Unconfirmed(usize),
+    /// A confirmed periodic orbit of this period.
+    Periodic(usize),
+    /// No orbit confirmed: the exponent decides; what the 0-1 test said.
+    Decide(Option<bool>),
+}
+
+/// The maximal exponent a classification needs: [`max_exponent_from`] of the system from
+/// `start` at `t1` with `settings`.
+#[derive(Debug, Clone, Copy)]
+pub struct ExponentRequest<const N: usize> {
+    /// Start of the measurement (s): the end of the transient.
+    pub t1: f64,
+    /// The state there: the first section point of the kept window.
+    pub start: [f64; N],
+    /// How the exponent is measured.
+    pub settings: LyapunovSettings,
+}
+
+/// Classify a trajectory (see [`classify`]) as far as it can be decided without the maximal
+/// exponent; a classification that needs it is finished by [`finish_classification`] with
+/// the exponent of [`exponent_request`], which gives what [`classify_trajectory`] gives (so
+/// that several points' exponents can be computed together, in SIMD lanes).
+pub fn classify_until_exponent<S: Linearized<N>, const N: usize>(
+    system: &S,
+    integrator: &Integrator,
+    trajectory: &Trajectory<[f64; N]>,
+    window: &Window,
+    settings: &ClassifySettings,
+    indicators: Indicators,
+) -> Stage {
     let dim = system.dim();
     let section: Vec<&[f64]> = trajectory.section.iter().map(|y| &y[..dim]).collect();
     let mut evidence = Evidence {
@@ -405,14 +468,14 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         .max(coordinate_range(&section));
     evidence.motion_range = Some(range);
     if range <= settings.equilibrium_tol {
-        return Classification::with(Verdict::Equilibrium, None, evidence);
+        return Stage::Done(Classification::with(Verdict::Equilibrium, None, evidence));
     }
     if indicators.spectrum && trajectory.times.len() > 16 {
         record_spectrum(trajectory, settings, &mut evidence);
     }
 
     // The section's candidate period.
-    let k_max = settings.max_period.min(section.len() / 2).max(1);
+    let k_max = max_candidate_period(settings, section.len());
     let period_params = PeriodParams {
         k_max,
         abs_floor: settings
@@ -425,66 +488,34 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         Ok(p) => record_periodicity(&mut evidence, &p),
         Err(e) => evidence.notes.push(format!("period detection: {e}")),
     }
-    let last = trajectory
-        .section
-        .last()
-        .copied()
-        .unwrap_or(trajectory.final_state);
-    let shooting = ShootingSettings {
-        integrator: *integrator,
-        max_step: window.max_step,
-        ..settings.shooting
-    };
-    let confirm = |k: u64, evidence: &mut Evidence| -> Option<PeriodicOrbit> {
-        let orbit = find_periodic_orbit(system, last, k, &shooting);
-        let mut y = [0.0; N];
-        y[..dim].copy_from_slice(&orbit.state);
-        let distance = y
-            .iter()
-            .zip(&last)
-            .take(dim)
-            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-        evidence.orbit = Some(OrbitEvidence {
-            candidate_period: k,
-            converged: orbit.converged,
-            period: orbit.period,
-            residual: orbit.residual,
-            iterations: orbit.iterations,
-            max_abs_multiplier: orbit.max_abs_multiplier(),
-            stable: orbit.stable,
-            distance,
-            complex_pair_angle_turns: orbit.complex_pair_angle_turns,
-        });
-        (orbit.converged && orbit.stable && distance <= settings.orbit_distance_rel * range)
-            .then_some(orbit)
-    };
-    let exponent_of = |evidence: &mut Evidence| -> Result<ExponentEvidence, IntegrationError> {
-        let e = exponent_evidence(system, integrator, trajectory, window, settings)?;
-        evidence.exponent = Some(e);
-        Ok(e)
-    };
+    let pending = |evidence, then| Stage::NeedsExponent(PendingClassification { evidence, then });
     if !settings.confirm_orbits {
         if let Some(k) = evidence.section_period {
             if indicators.lyapunov {
-                if let Err(e) = exponent_of(&mut evidence) {
-                    return Classification::diverged(&e);
-                }
+                return pending(evidence, AfterExponent::Unconfirmed(k));
             }
-            return Classification::undetermined(
-                evidence,
-                format!("the section repeats with period {k}, but orbit confirmation by Newton shooting is off"),
-                "classify the point with orbit confirmation on (classify, or a bifurcation sweep)",
-            );
+            return Stage::Done(unconfirmed(evidence, k));
         }
     }
     if let Some(k) = evidence.section_period.filter(|_| settings.confirm_orbits) {
-        if let Some(orbit) = confirm(k as u64, &mut evidence) {
+        if let Some(orbit) = confirm_orbit(
+            system,
+            integrator,
+            trajectory,
+            window,
+            settings,
+            k as u64,
+            &mut evidence,
+        ) {
+            let period = orbit.period as usize;
             if indicators.lyapunov {
-                if let Err(e) = exponent_of(&mut evidence) {
-                    return Classification::diverged(&e);
-                }
+                return pending(evidence, AfterExponent::Periodic(period));
             }
-            return Classification::with(Verdict::Periodic, Some(orbit.period as usize), evidence);
+            return Stage::Done(Classification::with(
+                Verdict::Periodic,
+                Some(period),
+                evidence,
+            ));
         }
     }
 
@@ -501,25 +532,50 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
         }
     };
 
-    let exponent = if indicators.lyapunov || settings.exponent_when_undecided {
-        match exponent_of(&mut evidence) {
-            Ok(e) => Some(e),
-            Err(e) => return Classification::diverged(&e),
+    if indicators.lyapunov || settings.exponent_when_undecided {
+        return pending(evidence, AfterExponent::Decide(zero_one_says_chaos));
+    }
+    let reason = match &evidence.orbit {
+        Some(o) => orbit_reason(o),
+        None => "the section does not repeat within period ".to_string() + &k_max.to_string(),
+    };
+    Stage::Done(Classification::undetermined(
+        evidence,
+        format!("{reason}, and the maximal exponent was not computed"),
+        "compute the maximal exponent (drop --no-lyapunov)",
+    ))
+}
+
+/// Finish a classification with its maximal exponent, computed as [`exponent_request`]
+/// describes (or the error it stopped with).
+pub fn finish_classification<S: Linearized<N>, const N: usize>(
+    system: &S,
+    integrator: &Integrator,
+    trajectory: &Trajectory<[f64; N]>,
+    window: &Window,
+    settings: &ClassifySettings,
+    pending: PendingClassification,
+    exponent: Result<LyapunovExponents, IntegrationError>,
+) -> Classification {
+    let PendingClassification { mut evidence, then } = pending;
+    let exponent = match exponent {
+        Ok(exp) => ExponentEvidence::from_convergence(
+            exp.maximal(),
+            &exp.convergence,
+            settings.lambda_floor_per_period / trajectory.period,
+        ),
+        Err(e) => return Classification::diverged(&e),
+    };
+    evidence.exponent = Some(exponent);
+    let zero_one_says_chaos = match then {
+        AfterExponent::Unconfirmed(k) => return unconfirmed(evidence, k),
+        AfterExponent::Periodic(period) => {
+            return Classification::with(Verdict::Periodic, Some(period), evidence)
         }
-    } else {
-        None
+        AfterExponent::Decide(zero_one) => zero_one,
     };
-    let Some(exponent) = exponent else {
-        let reason = match &evidence.orbit {
-            Some(o) => orbit_reason(o),
-            None => "the section does not repeat within period ".to_string() + &k_max.to_string(),
-        };
-        return Classification::undetermined(
-            evidence,
-            format!("{reason}, and the maximal exponent was not computed"),
-            "compute the maximal exponent (drop --no-lyapunov)",
-        );
-    };
+    let dim = system.dim();
+    let k_max = max_candidate_period(settings, trajectory.section.len());
 
     if exponent.negative
         && settings.confirm_orbits
@@ -530,7 +586,15 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
     {
         // A stable orbit the section has not settled on yet: try the simplest.
         let previous = evidence.orbit.clone();
-        if let Some(orbit) = confirm(1, &mut evidence) {
+        if let Some(orbit) = confirm_orbit(
+            system,
+            integrator,
+            trajectory,
+            window,
+            settings,
+            1,
+            &mut evidence,
+        ) {
             evidence.notes.push(
                 "the section had not settled; Newton from its last point converged to a stable period-1 orbit"
                     .into(),
@@ -559,7 +623,12 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
             ));
         }
         if let Some(rate) = settings.observable_rate {
-            let y: Vec<f64> = section.iter().map(|p| p[rate]).collect();
+            let series: Vec<f64> = trajectory
+                .section
+                .iter()
+                .map(|p| p[..dim][settings.observable])
+                .collect();
+            let y: Vec<f64> = trajectory.section.iter().map(|p| p[..dim][rate]).collect();
             match rotation_number(&series, &y) {
                 Ok(RotationNumber { rho, .. }) => {
                     evidence.rotation_number = Some(rho);
@@ -597,34 +666,93 @@ pub fn classify_trajectory<S: Linearized<N>, const N: usize>(
     )
 }
 
-/// The maximal exponent over the kept window (at least `min_exponent_periods`), measured
-/// from the first section point as `lyapunov` measures it after the same transient.
-fn exponent_evidence<S: Linearized<N>, const N: usize>(
+/// Largest candidate period tried on a section of `points` points.
+fn max_candidate_period(settings: &ClassifySettings, points: usize) -> usize {
+    settings.max_period.min(points / 2).max(1)
+}
+
+/// Undetermined: the section repeats with period `k`, but no orbit was confirmed.
+fn unconfirmed(evidence: Evidence, k: usize) -> Classification {
+    Classification::undetermined(
+        evidence,
+        format!(
+            "the section repeats with period {k}, but orbit confirmation by Newton shooting is off"
+        ),
+        "classify the point with orbit confirmation on (classify, or a bifurcation sweep)",
+    )
+}
+
+/// Newton shooting for a period-`k` orbit from the last section point, recorded in
+/// `evidence`: the orbit when it converged, is stable and lies within
+/// `orbit_distance_rel` times the motion's range of that point.
+fn confirm_orbit<S: Linearized<N>, const N: usize>(
     system: &S,
     integrator: &Integrator,
     trajectory: &Trajectory<[f64; N]>,
     window: &Window,
     settings: &ClassifySettings,
-) -> Result<ExponentEvidence, IntegrationError> {
-    let lyapunov_settings = LyapunovSettings {
-        integrator: *integrator,
-        transient_periods: 0,
-        periods: window.kept_periods.max(settings.min_exponent_periods),
-        max_step: window.max_step,
-        ..LyapunovSettings::default()
-    };
-    let t_start = window.transient_periods as f64 * trajectory.period;
-    let start = trajectory
+    k: u64,
+    evidence: &mut Evidence,
+) -> Option<PeriodicOrbit> {
+    let dim = system.dim();
+    let range = evidence.motion_range.unwrap_or(f64::NAN);
+    let last = trajectory
         .section
-        .first()
+        .last()
         .copied()
         .unwrap_or(trajectory.final_state);
-    let exp = max_exponent_from(system, t_start, start, &lyapunov_settings)?;
-    Ok(ExponentEvidence::from_convergence(
-        exp.maximal(),
-        &exp.convergence,
-        settings.lambda_floor_per_period / trajectory.period,
-    ))
+    let shooting = ShootingSettings {
+        integrator: *integrator,
+        max_step: window.max_step,
+        ..settings.shooting
+    };
+    let orbit = find_periodic_orbit(system, last, k, &shooting);
+    let mut y = [0.0; N];
+    y[..dim].copy_from_slice(&orbit.state);
+    let distance = y
+        .iter()
+        .zip(&last)
+        .take(dim)
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    evidence.orbit = Some(OrbitEvidence {
+        candidate_period: k,
+        converged: orbit.converged,
+        period: orbit.period,
+        residual: orbit.residual,
+        iterations: orbit.iterations,
+        max_abs_multiplier: orbit.max_abs_multiplier(),
+        stable: orbit.stable,
+        distance,
+        complex_pair_angle_turns: orbit.complex_pair_angle_turns,
+    });
+    (orbit.converged && orbit.stable && distance <= settings.orbit_distance_rel * range)
+        .then_some(orbit)
+}
+
+/// The maximal exponent a classification measures: over the kept window (at least
+/// `min_exponent_periods`) from the first section point, as `lyapunov` measures it after
+/// the same transient.
+pub fn exponent_request<const N: usize>(
+    integrator: &Integrator,
+    trajectory: &Trajectory<[f64; N]>,
+    window: &Window,
+    settings: &ClassifySettings,
+) -> ExponentRequest<N> {
+    ExponentRequest {
+        t1: window.transient_periods as f64 * trajectory.period,
+        start: trajectory
+            .section
+            .first()
+            .copied()
+            .unwrap_or(trajectory.final_state),
+        settings: LyapunovSettings {
+            integrator: *integrator,
+            transient_periods: 0,
+            periods: window.kept_periods.max(settings.min_exponent_periods),
+            max_step: window.max_step,
+            ..LyapunovSettings::default()
+        },
+    }
 }
 
 fn orbit_reason(o: &OrbitEvidence) -> String {

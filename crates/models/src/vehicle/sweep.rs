@@ -3,8 +3,10 @@
 //! several at a time in SIMD lanes, with the bytes each gives alone.
 
 use ridechaos_core::analysis::classify::{
-    classify_trajectory, Classification, ClassifySettings, Indicators, Verdict,
+    classify_trajectory, classify_until_exponent, exponent_request, finish_classification,
+    Classification, ClassifySettings, ExponentRequest, Indicators, Stage, Verdict,
 };
+use ridechaos_core::analysis::lyapunov::LyapunovExponents;
 use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Trajectory, Window};
 use ridechaos_core::sweep::{
     Cell as MapCell, Deferred, Point, PointOutcome, PointSettings, PointTask,
@@ -13,7 +15,7 @@ use ridechaos_core::{IntegrationError, System};
 
 use super::contact_stats::{contact_column_names, contact_columns, ContactTally};
 use super::coords::Coord;
-use super::ensemble::{simulate_vehicles, LaneWidth};
+use super::ensemble::{max_exponents, simulate_vehicles, LaneWidth};
 use super::{ParamError, Params, Seats, TyreContact, Vehicle, VehicleState, STATE_LEN};
 
 /// Least number of periods over which a sweep point's maximal exponent is measured (from
@@ -295,13 +297,84 @@ impl VehicleTask {
                 &window,
                 LaneWidth::native(),
             );
-            for (vehicle, trajectory) in group.iter().zip(trajectories) {
-                let end = end_state(&trajectory);
-                results.push(Ok((self.outcome(vehicle, &window, trajectory), end)));
-            }
+            let ends: Vec<VehicleState> = trajectories.iter().map(end_state).collect();
+            let outcomes = self.outcomes(&group, &window, trajectories);
+            results.extend(outcomes.into_iter().zip(ends).map(Ok));
             next = end;
         }
         results
+    }
+
+    /// Classify simulated points as [`VehicleTask::outcome`] does one by one, the maximal
+    /// exponents of those that need one computed side by side in SIMD lanes (the same bits).
+    fn outcomes(
+        &self,
+        vehicles: &[Vehicle],
+        window: &Window,
+        trajectories: Vec<Result<Trajectory<VehicleState>, IntegrationError>>,
+    ) -> Vec<PointOutcome> {
+        let integrator = &self.settings.integrator;
+        let mut stages: Vec<Option<Stage>> = vehicles
+            .iter()
+            .zip(&trajectories)
+            .map(|(v, t)| t.as_ref().ok().map(|t| self.stage(v, window, t)))
+            .collect();
+        // The points that need an exponent, with what it is.
+        let (needs, requests): (Vec<usize>, Vec<ExponentRequest<STATE_LEN>>) = stages
+            .iter()
+            .enumerate()
+            .filter(|(_, stage)| matches!(stage, Some(Stage::NeedsExponent(_))))
+            .map(|(i, _)| {
+                let trajectory = trajectories[i].as_ref().expect("a classified trajectory");
+                (
+                    i,
+                    exponent_request(integrator, trajectory, window, &self.classify),
+                )
+            })
+            .unzip();
+        let mut exponents: Vec<Option<Result<LyapunovExponents, IntegrationError>>> =
+            (0..vehicles.len()).map(|_| None).collect();
+        let mut next = 0;
+        while next < needs.len() {
+            // A run measured from the same time with the same settings.
+            let same = |r: &ExponentRequest<STATE_LEN>| {
+                r.t1.to_bits() == requests[next].t1.to_bits()
+                    && r.settings == requests[next].settings
+            };
+            let end = next + requests[next..].iter().take_while(|r| same(r)).count();
+            let group: Vec<&Vehicle> = needs[next..end].iter().map(|&i| &vehicles[i]).collect();
+            let starts: Vec<VehicleState> = requests[next..end].iter().map(|r| r.start).collect();
+            let (t1, settings) = (requests[next].t1, &requests[next].settings);
+            let measured = max_exponents(&group, t1, &starts, settings, LaneWidth::native());
+            for (&i, exponent) in needs[next..end].iter().zip(measured) {
+                exponents[i] = Some(exponent);
+            }
+            next = end;
+        }
+        trajectories
+            .into_iter()
+            .enumerate()
+            .map(|(i, trajectory)| {
+                let Ok(trajectory) = trajectory else {
+                    return PointOutcome::diverged(self.coords.len());
+                };
+                let c = match stages[i].take().expect("a stage per classified point") {
+                    Stage::Done(c) => c,
+                    Stage::NeedsExponent(pending) => finish_classification(
+                        &vehicles[i],
+                        integrator,
+                        &trajectory,
+                        window,
+                        &self.classify,
+                        pending,
+                        exponents[i]
+                            .take()
+                            .expect("an exponent per point that needs one"),
+                    ),
+                };
+                self.outcome_of(c, &trajectory)
+            })
+            .collect()
     }
 
     /// Points per batch: the SIMD lanes, or one when each point tallies its contact or settles
@@ -327,21 +400,48 @@ impl VehicleTask {
             Ok(t) => t,
             Err(_) => return diverged(),
         };
-        let indicators = Indicators {
-            lyapunov: self.settings.lyapunov,
-            spectrum: false,
-        };
-        let settings = self.classify;
-        let c: Classification = classify_trajectory(
+        let c = classify_trajectory(
             vehicle,
             integrator,
             &trajectory,
             window,
-            &settings,
-            indicators,
+            &self.classify,
+            self.indicators(),
         );
+        self.outcome_of(c, &trajectory)
+    }
+
+    /// What the classification computes besides the verdict: the exponent at every point
+    /// with `--lyapunov`.
+    fn indicators(&self) -> Indicators {
+        Indicators {
+            lyapunov: self.settings.lyapunov,
+            spectrum: false,
+        }
+    }
+
+    /// A simulated point classified as far as it can be without its exponent.
+    fn stage(
+        &self,
+        vehicle: &Vehicle,
+        window: &Window,
+        trajectory: &Trajectory<VehicleState>,
+    ) -> Stage {
+        let integrator = &self.settings.integrator;
+        classify_until_exponent(
+            vehicle,
+            integrator,
+            trajectory,
+            window,
+            &self.classify,
+            self.indicators(),
+        )
+    }
+
+    /// The point's outcome from its classification and trajectory.
+    fn outcome_of(&self, c: Classification, trajectory: &Trajectory<VehicleState>) -> PointOutcome {
         if c.verdict == Verdict::Diverged {
-            return diverged();
+            return PointOutcome::diverged(self.coords.len());
         }
         let section = self
             .coords
