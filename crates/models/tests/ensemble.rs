@@ -331,3 +331,77 @@ fn maximal_exponents_in_lanes_reproduce_each_vehicle_alone_whatever_the_width() 
         }
     }
 }
+
+#[test]
+fn continuation_points_classified_later_share_lanes_for_their_exponents_with_the_same_bytes() {
+    use ridechaos_core::sweep::PointSettings;
+    use ridechaos_models::vehicle::{Coord, VehicleTask};
+    let seats = Seats::none();
+    let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
+    let coords = vec![Coord {
+        name: "z_s".into(),
+        index: vehicle.index_of("z_s").unwrap(),
+    }];
+    let settings = PointSettings {
+        integrator: Integrator::Rk4 {
+            steps_per_period: 64,
+        },
+        transient: 10,
+        periods: 20,
+        min_transient_s: 0.0,
+        min_window_s: 0.0,
+        max_step: f64::INFINITY,
+        lyapunov: true,
+    };
+    let task = VehicleTask::new(
+        Params::default(),
+        seats,
+        vec!["phase_fr".into()],
+        coords,
+        settings,
+        seats.dof(),
+    );
+    // A chain of points, each from the end of the one before: one by one, and advanced all
+    // before any is classified (so that the first classification computes four exponents
+    // in lanes), classified in reverse order on two threads, one of them never classified.
+    let values: Vec<Vec<f64>> = (0..9).map(|i| vec![40.0 * i as f64]).collect();
+    let mut start = [0.0; STATE_LEN];
+    let mut alone = Vec::new();
+    for v in &values {
+        let (outcome, end) = task.compute(v, &start).unwrap();
+        alone.push(format!("{outcome:?}"));
+        start = end;
+    }
+    let mut start = [0.0; STATE_LEN];
+    let mut deferred = Vec::new();
+    for v in &values {
+        let (rest, end) = task.advance(v, &start).unwrap();
+        deferred.push(rest);
+        start = end;
+    }
+    drop(deferred.remove(4));
+    let later: Vec<(usize, String)> = std::thread::scope(|s| {
+        let mut pairs: Vec<_> = deferred.into_iter().enumerate().rev().collect();
+        let odd: Vec<_> = pairs.split_off(pairs.len() / 2);
+        let a = s.spawn(move || {
+            odd.into_iter()
+                .map(|(i, rest)| (i, format!("{:?}", rest())))
+                .collect::<Vec<_>>()
+        });
+        let mut all: Vec<_> = pairs
+            .into_iter()
+            .map(|(i, rest)| (i, format!("{:?}", rest())))
+            .collect();
+        all.extend(a.join().unwrap());
+        all
+    });
+    assert_eq!(later.len(), 8);
+    for (i, outcome) in later {
+        let point = if i >= 4 { i + 1 } else { i };
+        assert!(outcome == alone[point], "point {point}");
+        assert!(
+            outcome.contains("mle_per_s: Some("),
+            "point {point}: {outcome}"
+        );
+    }
+}

@@ -7,6 +7,7 @@ mod contact_stats;
 mod coords;
 mod ensemble;
 mod equations;
+mod exponent_pool;
 mod isa;
 mod model;
 mod params;

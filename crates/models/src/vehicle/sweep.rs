@@ -3,10 +3,10 @@
 //! several at a time in SIMD lanes, with the bytes each gives alone.
 
 use ridechaos_core::analysis::classify::{
-    classify_trajectory, classify_until_exponent, exponent_request, finish_classification,
-    Classification, ClassifySettings, ExponentRequest, Indicators, Stage, Verdict,
+    classify_until_exponent, exponent_request, finish_classification, Classification,
+    ClassifySettings, ExponentRequest, Indicators, Stage, Verdict,
 };
-use ridechaos_core::analysis::lyapunov::LyapunovExponents;
+use ridechaos_core::analysis::lyapunov::{max_exponent_from, LyapunovExponents};
 use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Trajectory, Window};
 use ridechaos_core::sweep::{
     Cell as MapCell, Deferred, Point, PointOutcome, PointSettings, PointTask,
@@ -16,6 +16,7 @@ use ridechaos_core::{IntegrationError, System};
 use super::contact_stats::{contact_column_names, contact_columns, ContactTally};
 use super::coords::Coord;
 use super::ensemble::{max_exponents, simulate_vehicles, LaneWidth};
+use super::exponent_pool::{ExponentPool, Ticket};
 use super::{ParamError, Params, Seats, TyreContact, Vehicle, VehicleState, STATE_LEN};
 
 /// Least number of periods over which a sweep point's maximal exponent is measured (from
@@ -58,6 +59,8 @@ pub struct VehicleTask {
     settings: PointSettings,
     classify: ClassifySettings,
     settling: Option<Settling>,
+    /// The exponents of advanced points whose classification is still to do.
+    exponents: ExponentPool,
 }
 
 impl VehicleTask {
@@ -87,6 +90,7 @@ impl VehicleTask {
             settings,
             classify,
             settling: None,
+            exponents: ExponentPool::default(),
         }
     }
 
@@ -172,8 +176,9 @@ impl VehicleTask {
                 simulate_from_observed(&vehicle, integrator, 0.0, *start, &window, &mut tally);
             let stats = tally.stats();
             let end = end_state(&trajectory);
+            let later = self.classify_later(vehicle, window, trajectory);
             let rest = move || {
-                let mut outcome = self.outcome(&vehicle, &window, trajectory);
+                let mut outcome = later.outcome();
                 if outcome.verdict != Verdict::Diverged {
                     outcome.extra = contact_columns(&stats);
                 }
@@ -184,16 +189,14 @@ impl VehicleTask {
         let Some(settling) = self.settling else {
             let trajectory = simulate_from(&vehicle, integrator, 0.0, *start, &window);
             let end = end_state(&trajectory);
-            return Ok((
-                Box::new(move || self.outcome(&vehicle, &window, trajectory)),
-                end,
-            ));
+            let later = self.classify_later(vehicle, window, trajectory);
+            return Ok((Box::new(move || later.outcome()), end));
         };
         let (state, transient) = match self.settle(&vehicle, &window, &settling, *start) {
             Ok(settled) => settled,
             Err(e) => {
-                let rest = move || self.outcome(&vehicle, &window, Err(e));
-                return Ok((Box::new(rest), [0.0; STATE_LEN]));
+                let later = self.classify_later(vehicle, window, Err(e));
+                return Ok((Box::new(move || later.outcome()), [0.0; STATE_LEN]));
             }
         };
         let kept = if transient < window.transient_periods {
@@ -208,8 +211,9 @@ impl VehicleTask {
         };
         let trajectory = simulate_from(&vehicle, integrator, 0.0, state, &kept_window);
         let end = end_state(&trajectory);
+        let later = self.classify_later(vehicle, kept_window, trajectory);
         let rest = move || {
-            let mut outcome = self.outcome(&vehicle, &kept_window, trajectory);
+            let mut outcome = later.outcome();
             if outcome.verdict != Verdict::Diverged {
                 outcome.settled_after = Some(transient);
             }
@@ -387,28 +391,30 @@ impl VehicleTask {
         }
     }
 
-    /// Classify a simulated point.
-    fn outcome(
+    /// The classification of a simulated point, to run later, maybe on another thread. With
+    /// the exponent at every point (`--lyapunov`), the point's exponent is registered now,
+    /// so that it can be computed in SIMD lanes with those of the points advanced around it.
+    fn classify_later(
         &self,
-        vehicle: &Vehicle,
-        window: &Window,
+        vehicle: Vehicle,
+        window: Window,
         trajectory: Result<Trajectory<VehicleState>, IntegrationError>,
-    ) -> PointOutcome {
-        let integrator = &self.settings.integrator;
-        let diverged = || PointOutcome::diverged(self.coords.len());
-        let trajectory = match trajectory {
-            Ok(t) => t,
-            Err(_) => return diverged(),
+    ) -> LaterOutcome<'_> {
+        let ticket = match &trajectory {
+            Ok(t) if self.settings.lyapunov => {
+                let integrator = &self.settings.integrator;
+                let request = exponent_request(integrator, t, &window, &self.classify);
+                Some(self.exponents.register(vehicle.clone(), request))
+            }
+            _ => None,
         };
-        let c = classify_trajectory(
+        LaterOutcome {
+            task: self,
             vehicle,
-            integrator,
-            &trajectory,
             window,
-            &self.classify,
-            self.indicators(),
-        );
-        self.outcome_of(c, &trajectory)
+            trajectory,
+            ticket,
+        }
     }
 
     /// What the classification computes besides the verdict: the exponent at every point
@@ -476,6 +482,57 @@ impl VehicleTask {
             extra: Vec::new(),
             settled_after: None,
         }
+    }
+}
+
+/// A simulated point whose classification is still to do: see
+/// [`VehicleTask::classify_later`].
+struct LaterOutcome<'a> {
+    task: &'a VehicleTask,
+    vehicle: Vehicle,
+    window: Window,
+    trajectory: Result<Trajectory<VehicleState>, IntegrationError>,
+    /// The registered exponent, with `--lyapunov`.
+    ticket: Option<Ticket<'a>>,
+}
+
+impl LaterOutcome<'_> {
+    /// Classify the point: what [`classify_trajectory`](ridechaos_core::analysis::classify::classify_trajectory) gives, its exponent taken from the
+    /// pool where registered.
+    fn outcome(self) -> PointOutcome {
+        let LaterOutcome {
+            task,
+            vehicle,
+            window,
+            trajectory,
+            ticket,
+        } = self;
+        let Ok(trajectory) = trajectory else {
+            return PointOutcome::diverged(task.coords.len());
+        };
+        let integrator = &task.settings.integrator;
+        let c = match task.stage(&vehicle, &window, &trajectory) {
+            Stage::Done(c) => c,
+            Stage::NeedsExponent(pending) => {
+                let exponent = match ticket {
+                    Some(ticket) => ticket.take(),
+                    None => {
+                        let r = exponent_request(integrator, &trajectory, &window, &task.classify);
+                        max_exponent_from(&vehicle, r.t1, r.start, &r.settings)
+                    }
+                };
+                finish_classification(
+                    &vehicle,
+                    integrator,
+                    &trajectory,
+                    &window,
+                    &task.classify,
+                    pending,
+                    exponent,
+                )
+            }
+        };
+        task.outcome_of(c, &trajectory)
     }
 }
 
