@@ -1,7 +1,7 @@
 //! The sweep engine on closed-form tasks and on small forced oscillators with known answers.
 
 use std::f64::consts::PI;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use approx::assert_relative_eq;
@@ -972,10 +972,16 @@ fn batched_independent_points_give_the_unbatched_records() {
 }
 
 /// [`Jittery`] with its output left to deferred work that sleeps (so that it is slower than
-/// the chain), logging the thread that finished each point.
+/// the chain), logging the thread that finished each point and how many points were
+/// advanced but not finished when one was finished.
 struct Deferring {
     fail_at: Option<usize>,
     finishers: std::sync::Mutex<Vec<std::thread::ThreadId>>,
+    /// What `deferred_batch` says.
+    waiting: usize,
+    advanced: AtomicUsize,
+    finished: AtomicUsize,
+    most_in_flight: AtomicUsize,
 }
 
 impl Deferring {
@@ -983,6 +989,10 @@ impl Deferring {
         Deferring {
             fail_at,
             finishers: Default::default(),
+            waiting: 1,
+            advanced: AtomicUsize::new(0),
+            finished: AtomicUsize::new(0),
+            most_in_flight: AtomicUsize::new(0),
         }
     }
 }
@@ -1007,7 +1017,11 @@ impl PointTask for Deferring {
             return Err(Failure { index: p.index });
         }
         let (p, start) = (*p, *start);
+        self.advanced.fetch_add(1, Ordering::SeqCst);
         let rest = move || {
+            let in_flight =
+                self.advanced.load(Ordering::SeqCst) - self.finished.fetch_add(1, Ordering::SeqCst);
+            self.most_in_flight.fetch_max(in_flight, Ordering::SeqCst);
             std::thread::sleep(Duration::from_micros(
                 300 + ((p.index * 7919) % 11) as u64 * 60,
             ));
@@ -1022,15 +1036,22 @@ impl PointTask for Deferring {
     fn defers(&self) -> bool {
         true
     }
+    fn deferred_batch(&self) -> usize {
+        self.waiting
+    }
 }
 
 #[test]
 fn deferred_work_of_a_continuation_gives_the_records_of_one_thread() {
     let sweep = Sweep::new(sine_grid(), Direction::Down, SweepMode::Continuation);
     let whole = run_all(&sweep, &Sine, 3.0);
-    for threads in [1, 2, 4] {
+    // Threads, and points a single thread lets wait.
+    for (threads, waiting) in [(1, 1), (1, 4), (2, 1), (4, 1), (2, 4)] {
         let sweep = sweep.with_parallelism(Parallelism::new(threads).unwrap());
-        let task = Deferring::new(None);
+        let task = Deferring {
+            waiting,
+            ..Deferring::new(None)
+        };
         let mut sink = Checked::new(sweep.order());
         let mut seen = Vec::new();
         let mut progress = |done: usize, _: usize| seen.push(done);
@@ -1047,6 +1068,8 @@ fn deferred_work_of_a_continuation_gives_the_records_of_one_thread() {
             assert!(finishers.len() > 1, "{threads} threads: work was not lent");
         } else {
             assert_eq!(finishers.len(), 1);
+            // One thread finishes each point at once, or once `waiting` are advanced.
+            assert_eq!(task.most_in_flight.load(Ordering::SeqCst), waiting);
         }
 
         // Cancelled after 10 records and resumed; limited and resumed.
@@ -1083,7 +1106,10 @@ fn deferred_work_of_a_continuation_gives_the_records_of_one_thread() {
         assert_eq!(sink.records, whole);
 
         // A failing point: every point before it is recorded, none after.
-        let failing = Deferring::new(Some(25));
+        let failing = Deferring {
+            waiting,
+            ..Deferring::new(Some(25))
+        };
         let up = Sweep::new(sine_grid(), Direction::Up, SweepMode::Continuation)
             .with_parallelism(Parallelism::new(threads).unwrap());
         let mut sink = Checked::new(up.order());

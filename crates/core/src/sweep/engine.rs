@@ -76,6 +76,14 @@ pub trait PointTask<P = super::Point>: Sync {
         false
     }
 
+    /// How many points' deferred work a chain on a single thread lets wait (advancing the
+    /// next points meanwhile) before finishing the oldest, so that a task that finishes
+    /// several of them together (in SIMD lanes) finds them waiting; 1 finishes each point
+    /// before advancing the next. More threads wait on a backlog of their own size.
+    fn deferred_batch(&self) -> usize {
+        1
+    }
+
     /// How many points [`PointTask::run_batch`] takes at once when the points do not carry
     /// the state (independent mode); 1 computes them one by one.
     fn batch_size(&self) -> usize {
@@ -642,11 +650,26 @@ where
     } else {
         parallelism.threads().min(chains.max(1))
     };
-    let backlog = (defers && threads > 1).then(|| Backlog::new(threads, 2 * threads));
+    let waiting = task.deferred_batch();
+    let backlog = if defers && threads > 1 {
+        Some(Backlog::new(threads, 2 * threads))
+    } else if defers && waiting > 1 {
+        // One thread: the oldest point is finished once `waiting` points are advanced.
+        Some(Backlog::new(1, waiting - 1))
+    } else {
+        None
+    };
     if threads <= 1 {
-        work.work(task, initial, None, &mut |position, result| {
-            recorder.accept(position, result)
-        });
+        let mut emit = |position, result| recorder.accept(position, result);
+        work.work(task, initial, backlog.as_ref(), &mut emit);
+        if let Some(backlog) = &backlog {
+            backlog.producer_done();
+            while let Some(entry) = backlog.take() {
+                if !work.finish(entry, &mut emit) {
+                    break;
+                }
+            }
+        }
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

@@ -381,6 +381,16 @@ impl VehicleTask {
             .collect()
     }
 
+    /// Continuation points whose classification may wait so that their exponents share SIMD
+    /// lanes: the lanes with `--lyapunov`, else one.
+    fn exponent_lanes(&self) -> usize {
+        if self.settings.lyapunov {
+            LaneWidth::native().lanes()
+        } else {
+            1
+        }
+    }
+
     /// Points per batch: the SIMD lanes, or one when each point tallies its contact or settles
     /// its transient.
     fn lanes(&self) -> usize {
@@ -574,6 +584,10 @@ impl PointTask<Point> for VehicleTask {
         true
     }
 
+    fn deferred_batch(&self) -> usize {
+        self.exponent_lanes()
+    }
+
     fn batch_size(&self) -> usize {
         self.lanes()
     }
@@ -614,6 +628,10 @@ impl PointTask<MapCell> for VehicleTask {
 
     fn defers(&self) -> bool {
         true
+    }
+
+    fn deferred_batch(&self) -> usize {
+        self.exponent_lanes()
     }
 
     fn batch_size(&self) -> usize {
