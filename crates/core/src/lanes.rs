@@ -421,17 +421,18 @@ mod tests {
 
     #[test]
     fn tangent_lanes_hold_each_lane_as_its_state_and_vector() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         let mut x = TangentLanes::<2, 3>::from_lanes(&[[1.0, 2.0], [3.0, 4.0]], &[[5.0, 6.0]]);
-        assert_eq!(x.state(1), [3.0, 4.0]);
-        assert_eq!(x.state(2), [3.0, 4.0]);
-        assert_eq!(x.vector(2), [5.0, 6.0]);
+        assert_eq!(bits(&x.state(1)), bits(&[3.0, 4.0]));
+        assert_eq!(bits(&x.state(2)), bits(&[3.0, 4.0]));
+        assert_eq!(bits(&x.vector(2)), bits(&[5.0, 6.0]));
         // Storage: row 0 component-major, then row 1.
         assert_eq!(
-            x.as_slice(),
-            &[1.0, 3.0, 3.0, 2.0, 4.0, 4.0, 5.0, 5.0, 5.0, 6.0, 6.0, 6.0]
+            bits(x.as_slice()),
+            bits(&[1.0, 3.0, 3.0, 2.0, 4.0, 4.0, 5.0, 5.0, 5.0, 6.0, 6.0, 6.0])
         );
         x.set_vector(0, &[7.0, f64::NAN]);
-        assert_eq!(x.vector(1), [5.0, 6.0]);
+        assert_eq!(bits(&x.vector(1)), bits(&[5.0, 6.0]));
         assert_eq!(x.bounded_lanes(1e10), [false, true, true]);
         x.0[0][0].0[1] = 2e10;
         assert_eq!(x.bounded_lanes(1e10), [false, false, true]);

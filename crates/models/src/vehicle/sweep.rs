@@ -24,9 +24,10 @@ use super::{ParamError, Params, Seats, TyreContact, Vehicle, VehicleState, STATE
 /// `--lyapunov` (without it a point whose periodic orbit Newton does not confirm is
 /// undetermined); it needs about this many periods for its block estimate to be precise
 /// enough (standard error below a third of the 0.01-per-period floor on the paper's tori)
-/// to tell a torus from chaos. On the 7-DOF `phase_fr` sweep (121 points, both cores) the
-/// cost is about 5 s without `--lyapunov` and 30 s with it (14 s with the former 200-period
-/// exponent, which could not tell a torus from chaos).
+/// to tell a torus from chaos. On the 11-DOF `phase_fr` sweep (121 points, 300 + 200
+/// periods, both cores of the 2-core AMD EPYC) the cost is about 1.2 s without
+/// `--lyapunov` and 5 s with it, the exponents four at a time in SIMD lanes (9.6 s one at
+/// a time).
 pub const SWEEP_EXPONENT_PERIODS: u64 = 1000;
 
 /// When a point may end its transient early: after `n >= 2` transient periods, once the
