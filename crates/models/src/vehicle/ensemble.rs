@@ -249,15 +249,17 @@ pub fn max_exponents<R: Road>(
 fn lane_group_len<R: Road, V: Borrow<FullVehicle<R>>>(vehicles: &[V], lanes: usize) -> usize {
     let first = vehicles[0].borrow();
     let mut end = 1;
-    while end < vehicles.len() && end < lanes {
-        let other = vehicles[end].borrow();
-        let same_period = time_scale(first).to_bits() == time_scale(other).to_bits();
-        if !(same_period && first.coefficients().lanes_with(other.coefficients())) {
-            break;
-        }
+    while end < vehicles.len() && end < lanes && share_lanes(first, vehicles[end].borrow()) {
         end += 1;
     }
     end
+}
+
+/// Whether `a` and `b` can share lanes: the same forcing period (time scale), seats and
+/// spring laws.
+pub(super) fn share_lanes<R: Road>(a: &FullVehicle<R>, b: &FullVehicle<R>) -> bool {
+    time_scale(a).to_bits() == time_scale(b).to_bits()
+        && a.coefficients().lanes_with(b.coefficients())
 }
 
 fn exponents_in_lanes<R: Road, const L: usize>(

@@ -13,10 +13,9 @@ use std::sync::{Condvar, Mutex, MutexGuard};
 
 use ridechaos_core::analysis::classify::ExponentRequest;
 use ridechaos_core::analysis::lyapunov::LyapunovExponents;
-use ridechaos_core::simulation::time_scale;
 use ridechaos_core::IntegrationError;
 
-use super::ensemble::{max_exponents, LaneWidth};
+use super::ensemble::{max_exponents, share_lanes, LaneWidth};
 use super::model::{Vehicle, STATE_LEN};
 
 type Exponent = Result<LyapunovExponents, IntegrationError>;
@@ -146,12 +145,10 @@ fn claim_group(
         unreachable!("the entry was waiting");
     };
     let shares = |other: &(Vehicle, ExponentRequest<STATE_LEN>)| {
-        let (a, b) = (&first.0, &other.0);
         let (ra, rb) = (&first.1, &other.1);
         ra.t1.to_bits() == rb.t1.to_bits()
             && ra.settings == rb.settings
-            && time_scale(a).to_bits() == time_scale(b).to_bits()
-            && a.coefficients().lanes_with(b.coefficients())
+            && share_lanes(&first.0, &other.0)
     };
     let mates: Vec<u64> = state
         .entries
