@@ -88,9 +88,10 @@ pub struct FrequencyResponseArgs {
     /// --min-transient-s and --min-window-s), no settling: the files of earlier versions.
     #[arg(long)]
     pub full_windows: bool,
-    /// Confirm each frequency's orbit by Newton shooting from its settled state (about
-    /// 120 ms a point on the 11-DOF model). Without it no point is `periodic`: a repeating
-    /// section is `undetermined`, its period in the `section_period` column.
+    /// Confirm each frequency's orbit by Newton shooting from its settled state (on the
+    /// 11-DOF model 3-8 ms a point above 0.5 Hz, up to 125 ms at 0.01 Hz; the default grid
+    /// up and down takes about 2.4 times as long). Without it no point is `periodic`: a
+    /// repeating section is `undetermined`, its period in the `section_period` column.
     #[arg(long)]
     pub confirm_orbits: bool,
 }

@@ -101,8 +101,8 @@ pub struct ClassifySettings {
     /// Confirm a candidate period by Newton shooting. Off, no motion is called periodic:
     /// a section that repeats is **undetermined**, its period kept in
     /// [`Evidence::section_period`] (for studies that read only the section's period and
-    /// the amplitude, such as frequency responses, where Newton would cost about 120 ms a
-    /// point on the 11-DOF model).
+    /// the amplitude, such as frequency responses of thousands of points, where Newton
+    /// would more than double the work).
     pub confirm_orbits: bool,
     /// Largest distance (max-norm, relative to the motion's range) between the last section
     /// point and a confirmed orbit.

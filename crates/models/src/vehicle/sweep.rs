@@ -112,8 +112,9 @@ impl VehicleTask {
     /// read only the section's period and the amplitude (frequency responses, thousands of
     /// points). No point is then called periodic: one whose section repeats is
     /// `undetermined` with its section period in the reason, and, without the exponent, so
-    /// is one whose section does not repeat. Saves Newton's ~120 ms (11 DOF, period 1) at
-    /// every point with a candidate period; costs the periodic verdicts.
+    /// is one whose section does not repeat. Saves Newton's 3-8 ms (11 DOF, period 1, one
+    /// forcing period of 200 steps; up to 125 ms at 0.01 Hz with steps of 1/280 s) at every
+    /// point with a candidate period; costs the periodic verdicts.
     pub fn without_orbit_confirmation(mut self) -> VehicleTask {
         self.classify.confirm_orbits = false;
         self

@@ -111,7 +111,8 @@ pub struct Response {
     /// Periods discarded and kept at each frequency (the state is continued, so a short
     /// transient suffices); the kept window must hold at least 32 periods for the period
     /// detection. The transient is the cap of a settled one (as `frequency-response`
-    /// settles it), and a settled frequency keeps those 32 periods.
+    /// settles it), and a settled frequency keeps, as there, 2 periods: its amplitude and
+    /// the period-1 test over three section points.
     pub window: (u64, u64),
     /// Largest integration step (s), so that the fast wheel modes stay resolved at low
     /// forcing frequencies.

@@ -16,7 +16,7 @@ use serde_json::{json, Value};
 use super::figures::{Claim, Response, Study};
 use super::summary::{check_jumps, jump_events, non_period1_bands, JumpEvent, PointVerdict};
 use crate::output::Output;
-use crate::sweep::frequency_response::DEFAULT_SETTLE_TOLERANCE;
+use crate::sweep::frequency_response::{DEFAULT_SETTLE_TOLERANCE, SETTLED_KEPT_PERIODS};
 use crate::sweep::{build_grid, parse_coords};
 use ridechaos_core::sweep::{PointOutcome, PointSettings};
 use ridechaos_models::vehicle::{Coord, Settling, VehicleTask};
@@ -61,12 +61,13 @@ pub(super) fn frequency_response(
         vehicle.dof(),
     )
     // The response reads amplitudes and its own section-period test: Newton at each of
-    // the 2 x 9,991 points would cost about 40 min on two cores.
+    // the 2 x 9,991 points would more than double the run.
     .without_orbit_confirmation()
-    // A settled frequency keeps the 2 k_max section points that test needs.
+    // A settled frequency keeps what `frequency-response` keeps: its amplitude and the
+    // period-1 test over three section points (`section_period`).
     .with_settling(Settling {
         tolerance: DEFAULT_SETTLE_TOLERANCE,
-        kept_periods: 2 * PeriodParams::default().k_max as u64,
+        kept_periods: SETTLED_KEPT_PERIODS,
     });
     let run = |direction: Direction| -> Result<Records> {
         let sweep = Sweep::new(grid, direction, SweepMode::Continuation);
@@ -243,6 +244,8 @@ pub(super) fn frequency_response(
             "coords": r.coords,
             "transient_periods": transient,
             "kept_periods": kept,
+            "settle_tolerance": DEFAULT_SETTLE_TOLERANCE,
+            "settled_kept_periods": SETTLED_KEPT_PERIODS,
             "max_step_s": r.max_step,
             "min_transient_s": r.min_transient_s,
             "period_tolerance_relative_to_amplitude": r.period_tolerance,
@@ -267,18 +270,68 @@ pub(super) fn frequency_response(
 /// The period of the recorded coordinates' section at one frequency, with points agreeing
 /// within `relative` times the largest amplitude (the section's own spread would make a
 /// still-settling period-1 orbit count as aperiodic until it is within 1e-9 of its limit).
+/// A section of `n` points tests the periods up to `n / 2` (at most the default 16): the
+/// three section points of a settled frequency test period 1 alone.
 pub(super) fn section_period(o: &PointOutcome, relative: f64) -> Option<usize> {
     let scale = o.amplitude.iter().copied().fold(0.0_f64, f64::max);
     let len = o.section.first().map_or(0, Vec::len);
-    if !(scale.is_finite() && scale > 0.0) || len == 0 {
+    if !(scale.is_finite() && scale > 0.0) || len < 2 {
         return None;
     }
     let points: Vec<Vec<f64>> = (0..len)
         .map(|j| o.section.iter().map(|s| s[j]).collect())
         .collect();
+    let default = PeriodParams::default();
     let params = PeriodParams {
         abs_floor: relative * scale,
-        ..PeriodParams::default()
+        k_max: default.k_max.min(len / 2),
+        ..default
     };
     detect_period(&points, &params).ok().and_then(|p| p.period)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An outcome of two coordinates whose section is `points` (one pair per period).
+    fn outcome(points: &[[f64; 2]]) -> PointOutcome {
+        PointOutcome {
+            verdict: Verdict::Undetermined,
+            section: (0..2)
+                .map(|c| points.iter().map(|p| p[c]).collect())
+                .collect(),
+            amplitude: vec![0.1, 0.05],
+            ..PointOutcome::diverged(2)
+        }
+    }
+
+    #[test]
+    fn three_section_points_of_a_settled_frequency_test_period_one_alone() {
+        // Within 0.1 % of the amplitude 0.1 (1e-4) the three points are one.
+        assert_eq!(section_period(&outcome(&[[0.02, 0.01]; 3]), 1e-3), Some(1));
+        let moving = [[0.02, 0.01], [0.02 + 5e-5, 0.01], [0.02 + 2e-4, 0.01]];
+        assert_eq!(section_period(&outcome(&moving), 1e-3), None);
+        // Alternating points: period 2 needs four points; three test period 1 alone.
+        let alternating = [[0.02, 0.01], [0.03, 0.01], [0.02, 0.01]];
+        assert_eq!(section_period(&outcome(&alternating), 1e-3), None);
+        assert_eq!(section_period(&outcome(&alternating[..1]), 1e-3), None);
+    }
+
+    #[test]
+    fn forty_section_points_find_periods_up_to_sixteen() {
+        let cycle = |k: usize| -> Vec<[f64; 2]> {
+            (0..40)
+                .map(|i| [0.01 * (i % k) as f64, 0.002 * ((i % k) as f64).sqrt()])
+                .collect()
+        };
+        for k in [1, 2, 5, 12, 16] {
+            assert_eq!(
+                section_period(&outcome(&cycle(k)), 1e-3),
+                Some(k),
+                "k = {k}"
+            );
+        }
+        assert_eq!(section_period(&outcome(&cycle(17)), 1e-3), None);
+    }
 }

@@ -808,12 +808,12 @@ const METHOD: &str = "
   the previous one and integrates its transient a period at a time until the section has
   moved by at most 1e-6 of the motion's range over each of the last two periods (at least
   2 periods, at most the fixed window: 20 periods, or 5 s where that is longer); a settled
-  frequency keeps 32 periods, the section points the period test needs, one that does not
-  settle keeps 40; steps are at most 1/280 s. Its orbits are not confirmed by Newton
-  shooting (Newton at each of the 2 x 9,991 points would cost about 40 min on two cores):
-  a frequency counts as period-k when its section repeats with period k within 0.1 % of
-  the largest amplitude, which says the section repeats, not that a stable orbit is
-  confirmed. At most 20 transient periods do not let every orbit settle to the
+  frequency keeps 2 periods (its amplitude, and the period-1 test over its three section
+  points), one that does not settle keeps 40 (periods up to 16); steps are at most 1/280
+  s. Its orbits are not confirmed by Newton shooting (Newton at each of the 2 x 9,991
+  points would more than double the run): a frequency counts as period-k when its section
+  repeats with period k within 0.1 % of the largest amplitude, which says the section
+  repeats, not that a stable orbit is confirmed. At most 20 transient periods do not let every orbit settle to the
   classifier's own, tighter tolerance (1e-3 of the section's spread, at least 1e-5 of the
   motion's range), and at most 41 section points are too few for the 0-1 test. A jump is a
   change of max |z| by more than 5 % (and 1 mm) between neighbouring frequencies; jumps

@@ -17,8 +17,9 @@
 //! [`SETTLED_KEPT_PERIODS`]. With [`ResponseRequest::settle_tolerance`] `None`, or under
 //! unilateral tyre contact, every frequency gets the fixed window.
 //!
-//! By default no orbit is confirmed by Newton shooting (about 120 ms a point on the 11-DOF
-//! model, some 40 min for the 0.01-10 Hz grid up and down): no point is then `periodic`, a
+//! By default no orbit is confirmed by Newton shooting (on the 11-DOF model 3-8 ms a point
+//! above 0.5 Hz, up to 125 ms at 0.01 Hz: the 0.01-10 Hz grid up and down takes about 2.4
+//! times as long with it, measured on a 2-core AMD EPYC): no point is then `periodic`, a
 //! point whose section repeats is `undetermined` with its `section_period`, and the bands
 //! that are not period-1 are read from the section period (`period_1_evidence: "section"`).
 //! With [`ResponseRequest::confirm_orbits`] Newton runs from each frequency's settled state
