@@ -10,6 +10,10 @@ cd "$(dirname "$0")/.."
 out=${1:-$(mktemp -d)}
 mkdir -p "$out"
 peer=${PEER:-../shared/peer}
+if [ ! -f "$peer/run.sh" ]; then
+  echo "bench.sh: no yardstick at $peer (its run.sh): set PEER=path/to/peer" >&2
+  exit 2
+fi
 reps=${REPS:-3}
 cargo build --release --locked -q -p ridechaos-cli
 bin=target/release/ridechaos

@@ -2,7 +2,7 @@
 //!
 //! A [`Stepper`] knows how to take one step and how to interpolate inside the step it just
 //! took ([`DenseOutput`]). [`integrate`] owns the loop: it steps up to `t_end`, checks for
-//! divergence and hands every accepted step to an [`Observer`](crate::observe::Observer)
+//! divergence and hands every accepted step to an [`Observer`]
 //! (recording, stroboscopic sampling, section crossing...). Analyses that must change the
 //! state between segments (Lyapunov renormalisation) call [`integrate`] segment by segment and
 //! [`Stepper::reset`] in between.

@@ -45,7 +45,7 @@ macro_rules! parameters {
         #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
         #[serde(deny_unknown_fields, default)]
         pub struct Params {
-            $( #[doc = concat!($meaning, " [", $unit, "]")] pub $name: f64, )*
+            $( #[doc = concat!($meaning, " (", $unit, ")")] pub $name: f64, )*
         }
 
         impl Default for Params {

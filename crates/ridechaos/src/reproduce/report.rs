@@ -542,6 +542,15 @@ fn settings_text(s: &Value) -> String {
         text(&w["transient_periods"]),
         text(&w["kept_periods"])
     ));
+    if let Some(tolerance) = st["settle_tolerance"].as_f64() {
+        let kept = st["settled_kept_periods"]
+            .as_u64()
+            .map_or(String::new(), |k| format!(", keeping {k} periods then"));
+        parts.push(format!(
+            "the transient ends once the section settles to {tolerance:e} of the motion's \
+             range{kept}"
+        ));
+    }
     if let Some(m) = st["mode"].as_str() {
         parts.push(format!("{m} from the zero state"));
     }

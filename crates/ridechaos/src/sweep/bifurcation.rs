@@ -236,7 +236,7 @@ pub struct PointSummary {
 }
 
 /// Draw `bifurcation.png` from the finished CSV files in `dir`; returns one summary per
-/// point. The figure is drawn from at most [`FIGURE_SAMPLES`] samples per coordinate.
+/// point. The figure is drawn from at most 2,000,000 samples per coordinate (`FIGURE_SAMPLES`).
 pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> {
     let mut list: Vec<PointSummary> = Vec::new();
     for_each_row(
