@@ -822,9 +822,10 @@ const METHOD: &str = "
   s. Its orbits are not confirmed by Newton shooting (Newton at each of the 2 x 9,991
   points would more than double the run): a frequency counts as period-k when its section
   repeats with period k within 0.1 % of the largest amplitude, which says the section
-  repeats, not that a stable orbit is confirmed. At most 20 transient periods do not let every orbit settle to the
-  classifier's own, tighter tolerance (1e-3 of the section's spread, at least 1e-5 of the
-  motion's range), and at most 41 section points are too few for the 0-1 test. A jump is a
+  repeats, not that a stable orbit is confirmed. At most 20 transient periods do not let
+  every orbit settle to the classifier's own, tighter tolerance (1e-3 of the section's
+  spread, at least 1e-5 of the motion's range), and at most 41 section points are too few
+  for the 0-1 test. A jump is a
   change of max |z| by more than 5 % (and 1 mm) between neighbouring frequencies; jumps
   closer than 0.05 Hz are grouped into one event, listed at its largest jump.
 - Single cases (figures 3, 4, 9-15, 19) are computed in parallel by the sweep engine in
