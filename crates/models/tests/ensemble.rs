@@ -5,8 +5,9 @@ mod common;
 use common::{bits, Outcome};
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::simulation::{simulate_from, Window};
+use ridechaos_core::sweep::PointSettings;
 use ridechaos_models::vehicle::{
-    simulate_vehicles, LaneWidth, Params, Seats, Vehicle, VehicleState, STATE_LEN,
+    simulate_vehicles, Coord, LaneWidth, Params, Seats, Vehicle, VehicleState, STATE_LEN,
 };
 
 /// A phase sweep with a point that diverges from its start among them.
@@ -32,6 +33,35 @@ fn vehicles(seats: Seats, tabulated: bool) -> (Vec<Vehicle>, Vec<VehicleState>) 
         starts.push(start);
     }
     (vehicles, starts)
+}
+
+/// The recorded coordinates `names` of `vehicle`.
+fn coords(vehicle: &Vehicle, names: &[&str]) -> Vec<Coord> {
+    names
+        .iter()
+        .map(|name| Coord {
+            name: name.to_string(),
+            index: vehicle.index_of(name).unwrap(),
+        })
+        .collect()
+}
+
+/// Sweep points of `transient` + `periods` periods of RK4 with `steps_per_period` steps.
+fn rk4_points(
+    steps_per_period: u32,
+    transient: u64,
+    periods: u64,
+    lyapunov: bool,
+) -> PointSettings {
+    PointSettings {
+        integrator: Integrator::Rk4 { steps_per_period },
+        transient,
+        periods,
+        min_transient_s: 0.0,
+        min_window_s: 0.0,
+        max_step: f64::INFINITY,
+        lyapunov,
+    }
 }
 
 #[test]
@@ -119,30 +149,13 @@ fn vehicles_that_cannot_share_lanes_are_computed_alone() {
 
 #[test]
 fn sweep_points_in_lanes_give_the_outcomes_computed_one_by_one() {
-    use ridechaos_core::sweep::PointSettings;
-    use ridechaos_models::vehicle::{Coord, VehicleTask};
+    use ridechaos_models::vehicle::VehicleTask;
     let seats = Seats::all();
     let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
-    let coords: Vec<Coord> = ["z_s", "theta"]
-        .iter()
-        .map(|name| Coord {
-            name: name.to_string(),
-            index: vehicle.index_of(name).unwrap(),
-        })
-        .collect();
+    let coords = coords(&vehicle, &["z_s", "theta"]);
     // With the exponent at every point too: then computed side by side in lanes.
     for lyapunov in [false, true] {
-        let settings = PointSettings {
-            integrator: Integrator::Rk4 {
-                steps_per_period: 100,
-            },
-            transient: 20,
-            periods: 30,
-            min_transient_s: 0.0,
-            min_window_s: 0.0,
-            max_step: f64::INFINITY,
-            lyapunov,
-        };
+        let settings = rk4_points(100, 20, 30, lyapunov);
         let task = VehicleTask::new(
             Params::default(),
             seats,
@@ -184,25 +197,11 @@ fn sweep_points_in_lanes_give_the_outcomes_computed_one_by_one() {
 
 #[test]
 fn unilateral_sweep_points_lift_off_differ_from_bilateral_and_match_one_by_one() {
-    use ridechaos_core::sweep::PointSettings;
-    use ridechaos_models::vehicle::{Coord, TyreContact, VehicleTask};
+    use ridechaos_models::vehicle::{TyreContact, VehicleTask};
     let seats = Seats::all();
     let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
-    let coords = vec![Coord {
-        name: "z_s".into(),
-        index: vehicle.index_of("z_s").unwrap(),
-    }];
-    let settings = PointSettings {
-        integrator: Integrator::Rk4 {
-            steps_per_period: 100,
-        },
-        transient: 20,
-        periods: 30,
-        min_transient_s: 0.0,
-        min_window_s: 0.0,
-        max_step: f64::INFINITY,
-        lyapunov: false,
-    };
+    let coords = coords(&vehicle, &["z_s"]);
+    let settings = rk4_points(100, 20, 30, false);
     let task = |law| {
         VehicleTask::new(
             Params::default(),
@@ -334,25 +333,11 @@ fn maximal_exponents_in_lanes_reproduce_each_vehicle_alone_whatever_the_width() 
 
 #[test]
 fn continuation_points_classified_later_share_lanes_for_their_exponents_with_the_same_bytes() {
-    use ridechaos_core::sweep::PointSettings;
-    use ridechaos_models::vehicle::{Coord, VehicleTask};
+    use ridechaos_models::vehicle::VehicleTask;
     let seats = Seats::none();
     let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
-    let coords = vec![Coord {
-        name: "z_s".into(),
-        index: vehicle.index_of("z_s").unwrap(),
-    }];
-    let settings = PointSettings {
-        integrator: Integrator::Rk4 {
-            steps_per_period: 64,
-        },
-        transient: 10,
-        periods: 20,
-        min_transient_s: 0.0,
-        min_window_s: 0.0,
-        max_step: f64::INFINITY,
-        lyapunov: true,
-    };
+    let coords = coords(&vehicle, &["z_s"]);
+    let settings = rk4_points(64, 10, 20, true);
     let task = VehicleTask::new(
         Params::default(),
         seats,
