@@ -213,10 +213,11 @@ pub struct SweepArgs {
     /// works too); required except for ride-metric sweeps (`--metric`).
     #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',')]
     pub coord: Vec<String>,
-    /// Also compute the maximal Lyapunov exponent at every point (over at least 1000
-    /// periods); it alone can make a point chaotic or quasi-periodic, so without it a
-    /// point whose periodic orbit Newton does not confirm is undetermined (about six times
-    /// the work on an irregular sweep).
+    /// Also compute the maximal Lyapunov exponent at every point (tangent method over at
+    /// least 1000 periods; at a periodic point confirmed by Newton, its orbit's Floquet
+    /// exponent ln max|mu| / (k T) instead); it alone can make a point chaotic or
+    /// quasi-periodic, so without it a point whose periodic orbit Newton does not confirm is
+    /// undetermined (about six times the work on an irregular sweep).
     #[arg(long)]
     pub lyapunov: bool,
     /// Largest integration step in seconds (RK4 takes more steps per period if needed)

@@ -58,6 +58,59 @@ fn forced_damped_oscillator_is_periodic_1_with_exponent_minus_zeta_omega_n() {
 }
 
 #[test]
+fn a_confirmed_orbit_takes_its_exponent_from_its_floquet_multipliers_when_asked() {
+    // Linear: the multipliers of the flow's period map are exp((-zeta omega_n +- i omega_d) T),
+    // so the exponent is -zeta omega_n = -0.2 1/s; those of RK4's period map are R(h lambda)^n
+    // with R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, n = 200 steps of h = T / n.
+    let oscillator = ForcedLinearOscillator {
+        zeta: 0.1,
+        omega_n: 2.0,
+        force: 1.0,
+        omega: 1.3,
+    };
+    let run = |floquet| {
+        let settings = ClassifySettings {
+            floquet_exponent_at_orbits: floquet,
+            ..settings()
+        };
+        classify(
+            &oscillator,
+            &rk4(200),
+            [0.0, 0.0],
+            &window(100, 300),
+            &settings,
+            ALL,
+        )
+    };
+    let (floquet, tangent) = (run(true), run(false));
+    assert_eq!(floquet.verdict, Verdict::Periodic, "{floquet:?}");
+    assert_eq!(floquet.period, Some(1));
+    let mle = floquet.mle_per_s.unwrap();
+    let h = 2.0 * std::f64::consts::PI / oscillator.omega / 200.0;
+    let (re, im) = (-0.2 * h, 2.0 * (1.0 - 0.01_f64).sqrt() * h);
+    let times = |(a, b): (f64, f64), (c, d): (f64, f64)| (a * c - b * d, a * d + b * c);
+    let (mut r, mut term) = ((1.0, 0.0), (1.0, 0.0));
+    for k in 1..=4 {
+        term = times(term, (re / k as f64, im / k as f64));
+        r = (r.0 + term.0, r.1 + term.1);
+    }
+    let rk4_exponent = r.0.hypot(r.1).ln() / h;
+    assert!((rk4_exponent + 0.2).abs() < 1e-7, "{rk4_exponent}");
+    assert!(
+        (mle - rk4_exponent).abs() < 1e-12,
+        "{mle} vs {rk4_exponent}"
+    );
+    let e = floquet.evidence.exponent.unwrap();
+    assert_eq!(e.standard_error.to_bits(), 0.0_f64.to_bits());
+    assert_eq!(e.block_mean.to_bits(), mle.to_bits());
+    assert!(e.negative && !e.zero && e.converged, "{e:?}");
+    // The tangent method's running estimate tends to the same value (to its 1/t tail).
+    let running = tangent.mle_per_s.unwrap();
+    assert!((running - mle).abs() < 5e-3, "{running} vs {mle}");
+    assert!(tangent.evidence.exponent.unwrap().standard_error > 0.0);
+}
+
+#[test]
 fn forced_van_der_pol_torus_is_quasi_periodic_with_its_rotation_number() {
     let system = ForcedVanDerPol::off_resonance();
     let c = classify(

@@ -196,6 +196,63 @@ fn sweep_points_in_lanes_give_the_outcomes_computed_one_by_one() {
 }
 
 #[test]
+fn a_periodic_sweep_point_reports_its_floquet_exponent_which_the_tangent_estimate_approaches() {
+    use ridechaos_core::analysis::classify::{
+        classify_trajectory, ClassifySettings, Indicators, Verdict,
+    };
+    use ridechaos_models::vehicle::VehicleTask;
+    let seats = Seats::all();
+    let vehicle = Vehicle::new(&Params::default(), seats).unwrap();
+    let coords = coords(&vehicle, &["z_s"]);
+    let settings = rk4_points(200, 300, 200, true);
+    let task = VehicleTask::new(
+        Params::default(),
+        seats,
+        vec!["phase_fr".into()],
+        coords.clone(),
+        settings.clone(),
+        seats.dof(),
+    );
+    // phase_fr = 27 deg: a stable period-1 orbit of the 11-DOF model.
+    let start = [0.0; STATE_LEN];
+    let (point, _) = task.compute(&[27.0], &start).unwrap();
+    assert_eq!((point.verdict, point.period), (Verdict::Periodic, Some(1)));
+    let floquet = point.mle_per_s.unwrap();
+    // The same point classified with the tangent method over the 1000 periods the sweep
+    // would integrate for its exponent.
+    let params = Params {
+        phase_fr: 27.0,
+        ..Params::default()
+    };
+    let vehicle = Vehicle::new(&params, seats).unwrap();
+    let window = settings.window(1.0 / params.freq);
+    let trajectory = simulate_from(&vehicle, &settings.integrator, 0.0, start, &window).unwrap();
+    let classify = ClassifySettings {
+        min_exponent_periods: 1000,
+        observable: coords[0].index,
+        ..ClassifySettings::default()
+    };
+    let indicators = Indicators {
+        lyapunov: true,
+        spectrum: false,
+    };
+    let tangent = classify_trajectory(
+        &vehicle,
+        &settings.integrator,
+        &trajectory,
+        &window,
+        &classify,
+        indicators,
+    );
+    assert_eq!(tangent.verdict, Verdict::Periodic);
+    // Its running estimate carries a 1/t tail (the log of the start vector's share of the
+    // leading direction over 1000 T = 312.5 s): a few thousandths of 1/s here.
+    let running = tangent.mle_per_s.unwrap();
+    assert!(floquet < -0.1, "{floquet}");
+    assert!((running - floquet).abs() < 0.01, "{running} vs {floquet}");
+}
+
+#[test]
 fn unilateral_sweep_points_lift_off_differ_from_bilateral_and_match_one_by_one() {
     use ridechaos_models::vehicle::{TyreContact, VehicleTask};
     let seats = Seats::all();

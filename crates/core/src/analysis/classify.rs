@@ -34,7 +34,10 @@
 //! The exponent is measured over the kept window from the state at the end of the
 //! transient, exactly the run [`max_exponent`](super::lyapunov::max_exponent) makes after
 //! integrating the same transient, so `classify` and `lyapunov` report the same number for
-//! the same case and window.
+//! the same case and window. Sweeps
+//! ([`ClassifySettings::floquet_exponent_at_orbits`]) take a confirmed periodic orbit's
+//! exponent from its Floquet multipliers instead: `ln max|mu| / (k T)`, the limit of that
+//! run.
 //!
 //! Spectral lines and the distinct section points are recorded as further evidence.
 
@@ -127,6 +130,13 @@ pub struct ClassifySettings {
     /// Least number of periods over which the exponent is measured (from the end of the
     /// transient); a shorter kept window is extended for the exponent alone.
     pub min_exponent_periods: u64,
+    /// With [`Indicators::lyapunov`], take a confirmed periodic orbit's maximal exponent
+    /// from its Floquet multipliers, `ln max|mu| / (k T)` (exact for the orbit the
+    /// trajectory is on; the tangent method's running estimate tends to it as `1/t`),
+    /// instead of integrating the tangent dynamics over the kept window. For sweeps, where
+    /// it spares the exponent's run at every periodic point; off by default, so that
+    /// `classify` reports what `lyapunov` computes.
+    pub floquet_exponent_at_orbits: bool,
     /// Index of the state component whose section series feeds the 0-1 test and the
     /// spectrum.
     pub observable: usize,
@@ -149,6 +159,7 @@ impl Default for ClassifySettings {
             lambda_floor_per_period: 0.01,
             exponent_when_undecided: true,
             min_exponent_periods: 0,
+            floquet_exponent_at_orbits: false,
             observable: 0,
             observable_rate: None,
         }
@@ -178,6 +189,22 @@ pub struct ExponentEvidence {
 }
 
 impl ExponentEvidence {
+    /// The evidence of an exponent known exactly, `lambda` (1/s), with the floor `floor`
+    /// (1/s): the leading Floquet exponent of a periodic orbit, as running and block
+    /// estimate with no standard error.
+    pub fn exact(lambda: f64, floor: f64) -> Self {
+        ExponentEvidence {
+            running_estimate: lambda,
+            block_mean: lambda,
+            standard_error: 0.0,
+            floor,
+            converged: true,
+            positive: lambda > floor,
+            zero: lambda.abs() <= floor,
+            negative: lambda < -floor,
+        }
+    }
+
     /// The evidence of a block-statistics summary with the floor `floor` (1/s).
     pub fn from_convergence(running_estimate: f64, c: &Convergence, floor: f64) -> Self {
         let (mean, se) = (c.block_mean, c.standard_error);
@@ -352,7 +379,8 @@ pub const SIGNIFICANT_LINE_POWER: f64 = 1e-6;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Indicators {
     /// Compute the maximal exponent over the kept window (tangent method) for every motion,
-    /// a confirmed periodic orbit included (see also
+    /// a confirmed periodic orbit included (from its Floquet multipliers instead with
+    /// [`ClassifySettings::floquet_exponent_at_orbits`]; see also
     /// [`ClassifySettings::exponent_when_undecided`]).
     pub lyapunov: bool,
     /// Count spectral lines of the observable over the kept window.
@@ -508,7 +536,12 @@ pub fn classify_until_exponent<S: Linearized<N>, const N: usize>(
             &mut evidence,
         ) {
             let period = orbit.period as usize;
-            if indicators.lyapunov {
+            if indicators.lyapunov && settings.floquet_exponent_at_orbits {
+                let lambda =
+                    orbit.max_abs_multiplier().ln() / (orbit.period as f64 * orbit.forcing_period);
+                let floor = settings.lambda_floor_per_period / trajectory.period;
+                evidence.exponent = Some(ExponentEvidence::exact(lambda, floor));
+            } else if indicators.lyapunov {
                 return pending(evidence, AfterExponent::Periodic(period));
             }
             return Stage::Done(Classification::with(

@@ -78,6 +78,7 @@ impl VehicleTask {
         let classify = ClassifySettings {
             min_exponent_periods: SWEEP_EXPONENT_PERIODS,
             exponent_when_undecided: settings.lyapunov,
+            floquet_exponent_at_orbits: true,
             observable: first,
             observable_rate: (first < dof).then_some(first + dof),
             ..ClassifySettings::default()
@@ -404,19 +405,25 @@ impl VehicleTask {
     }
 
     /// The classification of a simulated point, to run later, maybe on another thread. With
-    /// the exponent at every point (`--lyapunov`), the point's exponent is registered now,
-    /// so that it can be computed in SIMD lanes with those of the points advanced around it.
+    /// the exponent at every point (`--lyapunov`), the point is classified now as far as it
+    /// can be without its exponent, and an exponent it still needs (a confirmed periodic
+    /// orbit takes its own from its Floquet multipliers) is registered, so that it can be
+    /// computed in SIMD lanes with those of the points advanced around it.
     fn classify_later(
         &self,
         vehicle: Vehicle,
         window: Window,
         trajectory: Result<Trajectory<VehicleState>, IntegrationError>,
     ) -> LaterOutcome<'_> {
-        let ticket = match &trajectory {
+        let staged = match &trajectory {
             Ok(t) if self.settings.lyapunov => {
-                let integrator = &self.settings.integrator;
-                let request = exponent_request(integrator, t, &window, &self.classify);
-                Some(self.exponents.register(vehicle.clone(), request))
+                let stage = self.stage(&vehicle, &window, t);
+                let ticket = matches!(stage, Stage::NeedsExponent(_)).then(|| {
+                    let integrator = &self.settings.integrator;
+                    let request = exponent_request(integrator, t, &window, &self.classify);
+                    self.exponents.register(vehicle.clone(), request)
+                });
+                Some((stage, ticket))
             }
             _ => None,
         };
@@ -425,12 +432,12 @@ impl VehicleTask {
             vehicle,
             window,
             trajectory,
-            ticket,
+            staged,
         }
     }
 
     /// What the classification computes besides the verdict: the exponent at every point
-    /// with `--lyapunov`.
+    /// with `--lyapunov` (a periodic orbit's from its Floquet multipliers).
     fn indicators(&self) -> Indicators {
         Indicators {
             lyapunov: self.settings.lyapunov,
@@ -504,8 +511,9 @@ struct LaterOutcome<'a> {
     vehicle: Vehicle,
     window: Window,
     trajectory: Result<Trajectory<VehicleState>, IntegrationError>,
-    /// The registered exponent, with `--lyapunov`.
-    ticket: Option<Ticket<'a>>,
+    /// With `--lyapunov`: the classification so far, and the exponent registered for it
+    /// when it needs one.
+    staged: Option<(Stage, Option<Ticket<'a>>)>,
 }
 
 impl LaterOutcome<'_> {
@@ -517,13 +525,15 @@ impl LaterOutcome<'_> {
             vehicle,
             window,
             trajectory,
-            ticket,
+            staged,
         } = self;
         let Ok(trajectory) = trajectory else {
             return PointOutcome::diverged(task.coords.len());
         };
         let integrator = &task.settings.integrator;
-        let c = match task.stage(&vehicle, &window, &trajectory) {
+        let (stage, ticket) =
+            staged.unwrap_or_else(|| (task.stage(&vehicle, &window, &trajectory), None));
+        let c = match stage {
             Stage::Done(c) => c,
             Stage::NeedsExponent(pending) => {
                 let exponent = match ticket {

@@ -555,7 +555,10 @@ fn settings_text(s: &Value) -> String {
         parts.push(format!("{m} from the zero state"));
     }
     if st["lyapunov"].as_bool() == Some(true) {
-        parts.push("maximal exponent at every point".into());
+        parts.push(
+            "maximal exponent at every point (a periodic orbit's from its Floquet multipliers)"
+                .into(),
+        );
     }
     if w["exponent_periods"].is_number() {
         parts.push(format!(

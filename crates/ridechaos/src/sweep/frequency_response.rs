@@ -105,7 +105,8 @@ pub struct ResponseRequest {
     /// End each frequency's transient once its section settles within this relative
     /// tolerance (see [`Settling`]); `None` for the fixed windows.
     pub settle_tolerance: Option<f64>,
-    /// Measure the maximal exponent at every point.
+    /// Measure the maximal exponent at every point (a confirmed periodic orbit's from its
+    /// Floquet multipliers).
     pub lyapunov: bool,
     /// Confirm each frequency's orbit by Newton shooting from its settled state (else no
     /// point is called periodic).

@@ -28,7 +28,8 @@ pub mod staged;
 pub struct SweepOptions {
     /// Coordinates to record (verdict sweeps).
     pub coord: Vec<String>,
-    /// Also compute the maximal Lyapunov exponent at every point.
+    /// Also compute the maximal Lyapunov exponent at every point (a confirmed periodic
+    /// orbit's from its Floquet multipliers).
     pub lyapunov: bool,
     /// Largest integration step (s); `None` for the command's default.
     pub max_step: Option<f64>,
