@@ -13,25 +13,37 @@ use super::model::{Power, STATE_LEN};
 use super::tangent::Factors;
 use super::trig;
 
-/// `sgn(x) |x|^n` lane by lane, as [`Power::signed_pow`] computes it.
+/// The root a force law and its slope share: `sqrt|x|` for the 1.5 law, `sqrt(sqrt|x|)` for
+/// the 1.25 law (`|x|^(n-1)` both), computed once so that the linearisation does not take
+/// it twice; `x` itself (unused) for the other laws.
 #[inline(always)]
-fn signed_pow<T: Lane>(power: Power, x: T) -> T {
+fn law_root<T: Lane>(power: Power, x: T) -> T {
+    match power {
+        Power::OneAndHalf => x.abs().sqrt(),
+        Power::OneAndQuarter => x.abs().sqrt().sqrt(),
+        Power::Linear | Power::General(_) => x,
+    }
+}
+
+/// `sgn(x) |x|^n` lane by lane, as [`Power::signed_pow`] computes it, given
+/// `root = law_root(power, x)`.
+#[inline(always)]
+fn signed_pow<T: Lane>(power: Power, x: T, root: T) -> T {
     match power {
         Power::Linear => x,
-        Power::OneAndHalf => x.zero_where_below(f64::MIN_POSITIVE, x * x.abs().sqrt()),
-        Power::OneAndQuarter => x.zero_where_below(f64::MIN_POSITIVE, x * x.abs().sqrt().sqrt()),
+        Power::OneAndHalf | Power::OneAndQuarter => x.zero_where_below(f64::MIN_POSITIVE, x * root),
         Power::General(n) => x.map(|v| Power::General(n).signed_pow(v)),
     }
 }
 
 /// The derivative of [`signed_pow`]: `n |x|^(n-1)`, zero where `signed_pow` is zero (as
-/// the dual numbers of [`Power::signed_pow`] give it).
+/// the dual numbers of [`Power::signed_pow`] give it), given `root = law_root(power, x)`.
 #[inline(always)]
-fn signed_pow_slope<T: Lane>(power: Power, x: T) -> T {
+fn signed_pow_slope<T: Lane>(power: Power, x: T, root: T) -> T {
     let slope = match power {
         Power::Linear => return T::splat(1.0),
-        Power::OneAndHalf => T::splat(1.5) * x.abs().sqrt(),
-        Power::OneAndQuarter => T::splat(1.25) * x.abs().sqrt().sqrt(),
+        Power::OneAndHalf => T::splat(1.5) * root,
+        Power::OneAndQuarter => T::splat(1.25) * root,
         Power::General(n) => x.map(|v| n * v.abs().powf(n - 1.0)),
     };
     x.zero_where_below(f64::MIN_POSITIVE, slope)
@@ -209,21 +221,24 @@ impl<T: Lane> Coefficients<T> {
         let mut forces = [T::splat(0.0); 4];
         for (j, force) in forces.iter_mut().enumerate() {
             let (q, v) = (y[wheel + j], y[dof + wheel + j]);
-            let (_, spring_damper) = self.tyre_law(power[j], j, q, v, road_height[j], road_rate[j]);
+            let (_, _, spring_damper) =
+                self.tyre_law(power[j], j, q, v, road_height[j], road_rate[j]);
             *force = transmitted(self.tyre_contact, spring_damper, spring_damper);
         }
         forces
     }
 
-    /// The extension (m) of the tyre of corner `j` and its spring-damper force (N, positive
-    /// pulling the wheel down) before the contact law, for the wheel at displacement `q` (m)
-    /// and velocity `v` (m/s) over a road of height `height` (m) rising at `rate` (m/s).
+    /// The extension (m) of the tyre of corner `j`, its [`law_root`], and its spring-damper
+    /// force (N, positive pulling the wheel down) before the contact law, for the wheel at
+    /// displacement `q` (m) and velocity `v` (m/s) over a road of height `height` (m) rising
+    /// at `rate` (m/s).
     #[inline(always)]
-    fn tyre_law(&self, power: Power, j: usize, q: T, v: T, height: T, rate: T) -> (T, T) {
+    fn tyre_law(&self, power: Power, j: usize, q: T, v: T, height: T, rate: T) -> (T, T, T) {
         let extension = q - height - self.tyre_deflection[j];
-        let spring_damper = signed_pow(power, extension) * self.tyre_coefficient[j]
+        let root = law_root(power, extension);
+        let spring_damper = signed_pow(power, extension, root) * self.tyre_coefficient[j]
             + (v - rate) * self.tyre_damping[j];
-        (extension, spring_damper)
+        (extension, root, spring_damper)
     }
 
     /// The right-hand side with these spring laws, one copy per seat count.
@@ -311,13 +326,14 @@ impl<T: Lane> Coefficients<T> {
             let damping = extension_rate
                 .select_nonnegative(self.damping_rebound[j], self.damping_compression[j]);
             let extension = disp - q[3 + j] - self.suspension_deflection[j];
-            let suspension = signed_pow(suspension_power[j], extension)
+            let suspension_root = law_root(suspension_power[j], extension);
+            let suspension = signed_pow(suspension_power[j], extension, suspension_root)
                 * self.suspension_coefficient[j]
                 + extension_rate * damping;
             heave = heave - suspension;
             roll = roll - suspension * self.corner_y[j];
             pitch = pitch + suspension * self.corner_x[j];
-            let (tyre_extension, spring_damper) = self.tyre_law(
+            let (tyre_extension, tyre_root, spring_damper) = self.tyre_law(
                 tyre_power[j],
                 j,
                 q[3 + j],
@@ -328,14 +344,16 @@ impl<T: Lane> Coefficients<T> {
             let tyre = transmitted(self.tyre_contact, spring_damper, spring_damper);
             out[dof + np + 3 + j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
             if let Some(f) = factors.as_deref_mut() {
-                f.suspension_stiffness[j] = signed_pow_slope(suspension_power[j], extension)
-                    * self.suspension_coefficient[j];
+                f.suspension_stiffness[j] =
+                    signed_pow_slope(suspension_power[j], extension, suspension_root)
+                        * self.suspension_coefficient[j];
                 f.suspension_damping[j] = damping;
                 let law = self.tyre_contact;
                 f.tyre_stiffness[j] = transmitted(
                     law,
                     spring_damper,
-                    signed_pow_slope(tyre_power[j], tyre_extension) * self.tyre_coefficient[j],
+                    signed_pow_slope(tyre_power[j], tyre_extension, tyre_root)
+                        * self.tyre_coefficient[j],
                 );
                 f.tyre_damping[j] = transmitted(law, spring_damper, self.tyre_damping[j]);
             }

@@ -7,8 +7,9 @@ use ridechaos_core::isa;
 use ridechaos_core::lanes::Lane;
 
 use super::equations::Coefficients;
+use super::model::VehicleState;
 use super::model::STATE_LEN;
-use super::tangent::{jvp_into, Factors};
+use super::tangent::{jvp_into, jvps_into, Factors};
 
 /// An instruction set of the processor.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,6 +101,39 @@ impl Isa {
         }
         c.linearize_into(height, rate, y, out, factors)
     }
+}
+
+impl Isa {
+    /// [`jvps_into`] compiled for this instruction set (256-bit registers at most: one
+    /// vehicle's four corners side by side).
+    #[inline(always)]
+    pub fn jvps_into(
+        self,
+        c: &Coefficients<f64>,
+        f: &Factors,
+        vs: &[VehicleState],
+        out: &mut [VehicleState],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.is_wide() {
+            // SAFETY: the instruction set was detected on this processor (AVX-512 implies
+            // AVX2).
+            return unsafe { jvps_avx2(c, f, vs, out) };
+        }
+        jvps_into(c, f, vs, out)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn jvps_avx2(
+    c: &Coefficients<f64>,
+    f: &Factors,
+    vs: &[VehicleState],
+    out: &mut [VehicleState],
+) {
+    jvps_into(c, f, vs, out)
 }
 
 /// `f(y)` into `f_out` and `J v` into `jv_out` from one linearisation (lanes of
@@ -241,7 +275,7 @@ mod tests {
     use super::*;
     use crate::vehicle::{Params, Seats, TyreContact, Vehicle};
 
-    /// One vehicle's right-hand side and linearisation: the baseline and the detected
+    /// One vehicle's right-hand side, linearisation and `J v`: the baseline and the detected
     /// instruction sets give the same bits (on a processor without AVX2 both are the
     /// baseline), for every seat count, both spring-law copies and both contact laws, on
     /// states large enough to put tyres in tension and angles past the series limit.
@@ -273,20 +307,36 @@ mod tests {
                         }
                         let height: [f64; 4] = std::array::from_fn(|_| 0.06 * uniform());
                         let rate: [f64; 4] = std::array::from_fn(|_| 1.2 * uniform());
+                        // Tangent vectors for J v: random in the active components.
+                        let vs: Vec<[f64; STATE_LEN]> = (0..3)
+                            .map(|_| {
+                                let mut v = [0.0; STATE_LEN];
+                                for x in v.iter_mut().take(2 * seats.dof()) {
+                                    *x = uniform();
+                                }
+                                v
+                            })
+                            .collect();
                         let run = |isa: Isa| {
                             let (mut f, mut g) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
                             let mut factors = Factors::default();
                             isa.derivative_into(c, &height, &rate, &y, &mut f);
                             isa.linearize_into(c, &height, &rate, &y, &mut g, &mut factors);
                             let tyres = isa.tyre_forces(c, &height, &rate, &y);
-                            (f.map(f64::to_bits), g.map(f64::to_bits), factors, tyres)
+                            let mut jv = vec![[0.0; STATE_LEN]; vs.len()];
+                            isa.jvps_into(c, &factors, &vs, &mut jv);
+                            let jv: Vec<[u64; STATE_LEN]> =
+                                jv.iter().map(|o| o.map(f64::to_bits)).collect();
+                            (f.map(f64::to_bits), g.map(f64::to_bits), factors, tyres, jv)
                         };
                         let (baseline, detected) = (run(Isa::Baseline), run(Isa::detect_for(4)));
+                        assert_eq!(baseline.4, detected.4, "{seats}: J v");
                         assert_eq!(baseline.0, detected.0, "{seats}: f");
                         assert_eq!(baseline.1, detected.1, "{seats}: f of the linearisation");
                         assert_eq!(baseline.0, baseline.1, "{seats}: both paths' f");
                         assert!(baseline.2 == detected.2, "{seats}: factors");
-                        let tyres = |r: &([u64; STATE_LEN], _, _, [f64; 4])| r.3.map(f64::to_bits);
+                        let tyres =
+                            |r: &([u64; STATE_LEN], _, _, [f64; 4], _)| r.3.map(f64::to_bits);
                         assert_eq!(tyres(&baseline), tyres(&detected), "{seats}: tyre forces");
                         compared += 1;
                     }

@@ -678,7 +678,7 @@ impl<R: Road> Linearized<STATE_LEN> for FullVehicle<R> {
         let c = &self.coefficients;
         self.isa
             .linearize_into(c, &road.height, &road.rate, y, f_out, &mut factors);
-        VehicleLinearization::new(&self.coefficients, factors).jvps(vs, out);
+        VehicleLinearization::new(&self.coefficients, factors, self.isa).jvps(vs, out);
     }
 }
 
@@ -693,7 +693,10 @@ impl<R: Road> FullVehicle<R> {
         let c = &self.coefficients;
         self.isa
             .linearize_into(c, &road.height, &road.rate, y, &mut f, &mut factors);
-        (f, VehicleLinearization::new(&self.coefficients, factors))
+        (
+            f,
+            VehicleLinearization::new(&self.coefficients, factors, self.isa),
+        )
     }
 
     /// `f(t, y)` and `J(t, y) v` by dual numbers through the generic scalar reference: the

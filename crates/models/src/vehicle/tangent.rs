@@ -10,6 +10,7 @@
 use ridechaos_core::lanes::Lane;
 
 use super::equations::Coefficients;
+use super::isa::Isa;
 use super::model::{VehicleState, STATE_LEN};
 
 /// The derivatives of the right-hand side's nonlinear terms at one state (one lane per
@@ -43,13 +44,16 @@ pub(super) struct Factors<T = f64> {
 pub struct VehicleLinearization<'a> {
     coefficients: &'a Coefficients<f64>,
     factors: Factors,
+    /// The instruction set `J v` is compiled for (the same bits on every one).
+    isa: Isa,
 }
 
 impl<'a> VehicleLinearization<'a> {
-    pub(super) fn new(coefficients: &'a Coefficients<f64>, factors: Factors) -> Self {
+    pub(super) fn new(coefficients: &'a Coefficients<f64>, factors: Factors, isa: Isa) -> Self {
         VehicleLinearization {
             coefficients,
             factors,
+            isa,
         }
     }
 
@@ -62,20 +66,39 @@ impl<'a> VehicleLinearization<'a> {
 
     /// `out[i] = J vs[i]` for every `i` (as many as the shorter slice holds).
     pub fn jvps(&self, vs: &[VehicleState], out: &mut [VehicleState]) {
-        // One copy per seat count, as for the right-hand side.
-        match self.coefficients.seats {
-            0 => self.jvps_with_seats::<0>(vs, out),
-            1 => self.jvps_with_seats::<1>(vs, out),
-            2 => self.jvps_with_seats::<2>(vs, out),
-            3 => self.jvps_with_seats::<3>(vs, out),
-            _ => self.jvps_with_seats::<4>(vs, out),
-        }
+        self.isa
+            .jvps_into(self.coefficients, &self.factors, vs, out)
     }
+}
 
-    fn jvps_with_seats<const NP: usize>(&self, vs: &[VehicleState], out: &mut [VehicleState]) {
-        for (v, o) in vs.iter().zip(out) {
-            jvp_with_seats::<f64, NP>(self.coefficients, &self.factors, v, o);
-        }
+/// `out[i] = J vs[i]` for the Jacobian whose nonlinear terms are `f`, one vehicle, every `i`
+/// (as many as the shorter slice holds).
+#[inline(always)]
+pub(super) fn jvps_into(
+    c: &Coefficients<f64>,
+    f: &Factors,
+    vs: &[VehicleState],
+    out: &mut [VehicleState],
+) {
+    // One copy per seat count, as for the right-hand side.
+    match c.seats {
+        0 => jvps_with_seats::<0>(c, f, vs, out),
+        1 => jvps_with_seats::<1>(c, f, vs, out),
+        2 => jvps_with_seats::<2>(c, f, vs, out),
+        3 => jvps_with_seats::<3>(c, f, vs, out),
+        _ => jvps_with_seats::<4>(c, f, vs, out),
+    }
+}
+
+#[inline(always)]
+fn jvps_with_seats<const NP: usize>(
+    c: &Coefficients<f64>,
+    f: &Factors,
+    vs: &[VehicleState],
+    out: &mut [VehicleState],
+) {
+    for (v, o) in vs.iter().zip(out) {
+        jvp_with_seats::<f64, NP>(c, f, v, o);
     }
 }
 
