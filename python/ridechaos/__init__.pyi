@@ -192,7 +192,9 @@ def bifurcation(
     the end state of the previous one, the paper's method) or ``"independent"`` (every point
     from the zero state, in parallel on ``threads`` workers); ``direction``: ``"up"`` or
     ``"down"``. Per point (in visiting order): ``param``, ``verdict``, ``period``,
-    ``mle_per_s`` (with ``lyapunov=True``, NaN otherwise), ``zero_one_k`` (NaN when the test
+    ``mle_per_s`` (with ``lyapunov=True``: the tangent method's estimate, at a ``periodic``
+    point its orbit's Floquet exponent ``ln max|mu| / (period T)``; NaN otherwise),
+    ``zero_one_k`` (NaN when the test
     did not run), ``distinct_points``; ``samples[coord]`` holds the section samples as the
     rows of ``bifurcation.csv``. Ctrl-C stops starting points and raises
     ``KeyboardInterrupt``.
