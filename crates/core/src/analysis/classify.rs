@@ -193,28 +193,30 @@ impl ExponentEvidence {
     /// (1/s): the leading Floquet exponent of a periodic orbit, as running and block
     /// estimate with no standard error.
     pub fn exact(lambda: f64, floor: f64) -> Self {
-        ExponentEvidence {
-            running_estimate: lambda,
-            block_mean: lambda,
-            standard_error: 0.0,
-            floor,
-            converged: true,
-            positive: lambda > floor,
-            zero: lambda.abs() <= floor,
-            negative: lambda < -floor,
-        }
+        Self::judged(lambda, lambda, 0.0, true, floor)
     }
 
     /// The evidence of a block-statistics summary with the floor `floor` (1/s).
     pub fn from_convergence(running_estimate: f64, c: &Convergence, floor: f64) -> Self {
-        let (mean, se) = (c.block_mean, c.standard_error);
+        Self::judged(
+            running_estimate,
+            c.block_mean,
+            c.standard_error,
+            c.converged,
+            floor,
+        )
+    }
+
+    /// The module's significance rules applied to a block estimate `mean` with standard
+    /// error `se` and the floor `floor` (all 1/s).
+    fn judged(running_estimate: f64, mean: f64, se: f64, converged: bool, floor: f64) -> Self {
         let band = (3.0 * se).max(floor);
         ExponentEvidence {
             running_estimate,
             block_mean: mean,
             standard_error: se,
             floor,
-            converged: c.converged,
+            converged,
             positive: mean > 3.0 * se && mean > floor,
             zero: mean.abs() + 3.0 * se <= floor,
             negative: mean < -band,
