@@ -524,6 +524,53 @@ fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
 }
 
 #[test]
+fn a_resumed_frequency_response_starts_its_points_where_the_whole_run_does() {
+    // The chain state kept for --resume holds the two end states and the settled count of
+    // the secant predictor: the cut falls after three settled points in a row, so that the
+    // resumed points start from extrapolated states.
+    let t = tmp();
+    let (whole, cut) = (t.path().join("whole"), t.path().join("cut"));
+    let range = ["0.05", "1.65", "0.1"];
+    response(&whole, range, "z_s", &[]);
+    let used = settled_after(&whole);
+    assert!(used[..6].iter().all(|&n| n < 20), "{used:?}");
+    for extra in [
+        &["--max-points", "6"][..],
+        &["--resume", "--max-points", "15"],
+        &["--resume"],
+    ] {
+        let output = ridechaos()
+            .args(["frequency-response", "--from", range[0], "--to", range[1]])
+            .args([
+                "--step",
+                range[2],
+                "--direction",
+                "both",
+                "--coord",
+                "z_s",
+                "--out",
+            ])
+            .arg(&cut)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    for file in [
+        "frequency_response.csv",
+        "points.csv",
+        "jumps.csv",
+        "features.json",
+    ] {
+        assert_eq!(read(whole.join(file)), read(cut.join(file)), "{file}");
+    }
+}
+
+#[test]
 fn frequency_response_settled_bytes_do_not_depend_on_the_threads() {
     let t = tmp();
     let dirs: Vec<PathBuf> = ["1", "2"]

@@ -2,6 +2,7 @@
 //! 24 (2017) 1051-1068): parameters, seats, road and equations of motion. The equations,
 //! sign conventions and parameter table are stated in the repository's `docs/model.md`.
 
+mod chain;
 mod contact;
 mod contact_stats;
 mod coords;
@@ -20,6 +21,10 @@ mod sweep;
 mod tangent;
 mod trig;
 
+pub use chain::{
+    last_end, next_chain, predicted_start, ChainState, PredictedChain, CHAIN_START,
+    CHAIN_STATE_LEN, SMOOTH_STEP_RATIO,
+};
 pub use contact::TyreContact;
 pub use contact_stats::{
     contact_column_names, contact_columns, contact_lines, ContactStats, ContactTally, WheelContact,

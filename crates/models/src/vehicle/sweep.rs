@@ -170,6 +170,17 @@ impl VehicleTask {
         values: &[f64],
         start: &VehicleState,
     ) -> Result<(Deferred<'_, PointOutcome>, VehicleState), ParamError> {
+        self.advance_settling(values, start)
+            .map(|(rest, end, _)| (rest, end))
+    }
+
+    /// As [`VehicleTask::advance`], and whether the point's transient settled (always
+    /// `false` for a task without settling, or one that tallies its contact).
+    pub fn advance_settling(
+        &self,
+        values: &[f64],
+        start: &VehicleState,
+    ) -> Result<(Deferred<'_, PointOutcome>, VehicleState, bool), ParamError> {
         let vehicle = self.vehicle(values)?;
         let window = self.window(&vehicle);
         let integrator = &self.settings.integrator;
@@ -187,22 +198,23 @@ impl VehicleTask {
                 }
                 outcome
             };
-            return Ok((Box::new(rest), end));
+            return Ok((Box::new(rest), end, false));
         }
         let Some(settling) = self.settling else {
             let trajectory = simulate_from(&vehicle, integrator, 0.0, *start, &window);
             let end = end_state(&trajectory);
             let later = self.classify_later(vehicle, window, trajectory);
-            return Ok((Box::new(move || later.outcome()), end));
+            return Ok((Box::new(move || later.outcome()), end, false));
         };
         let (state, transient) = match self.settle(&vehicle, &window, &settling, *start) {
             Ok(settled) => settled,
             Err(e) => {
                 let later = self.classify_later(vehicle, window, Err(e));
-                return Ok((Box::new(move || later.outcome()), [0.0; STATE_LEN]));
+                return Ok((Box::new(move || later.outcome()), [0.0; STATE_LEN], false));
             }
         };
-        let kept = if transient < window.transient_periods {
+        let settled = transient < window.transient_periods;
+        let kept = if settled {
             settling.kept_periods
         } else {
             window.kept_periods
@@ -213,6 +225,7 @@ impl VehicleTask {
             ..window
         };
         let trajectory = simulate_from(&vehicle, integrator, 0.0, state, &kept_window);
+        let settled = settled && trajectory.is_ok();
         let end = end_state(&trajectory);
         let later = self.classify_later(vehicle, kept_window, trajectory);
         let rest = move || {
@@ -222,7 +235,7 @@ impl VehicleTask {
             }
             outcome
         };
-        Ok((Box::new(rest), end))
+        Ok((Box::new(rest), end, settled))
     }
 
     /// Integrate the transient of `window` from `start` period by period until the section
@@ -386,7 +399,7 @@ impl VehicleTask {
 
     /// Continuation points whose classification may wait so that their exponents share SIMD
     /// lanes: the lanes with `--lyapunov`, else one.
-    fn exponent_lanes(&self) -> usize {
+    pub(super) fn exponent_lanes(&self) -> usize {
         if self.settings.lyapunov {
             LaneWidth::native().lanes()
         } else {

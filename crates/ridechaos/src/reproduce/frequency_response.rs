@@ -9,7 +9,7 @@ use ridechaos_core::sweep::{
     Collect, Direction, GridOptions, Point, RunControl, Sweep, SweepMode, Threshold,
 };
 use ridechaos_io::{Cell, CsvWriter};
-use ridechaos_models::vehicle::{Seats, Vehicle, VehicleState, STATE_LEN};
+use ridechaos_models::vehicle::{Seats, Vehicle};
 use ridechaos_plot::{Axes, Curve, FigureSpec, FrequencyResponse, Jump as PlotJump, Panel};
 use serde_json::{json, Value};
 
@@ -19,7 +19,9 @@ use crate::output::Output;
 use crate::sweep::frequency_response::{DEFAULT_SETTLE_TOLERANCE, SETTLED_KEPT_PERIODS};
 use crate::sweep::{build_grid, parse_coords};
 use ridechaos_core::sweep::{PointOutcome, PointSettings};
-use ridechaos_models::vehicle::{Coord, Settling, VehicleTask};
+use ridechaos_models::vehicle::{
+    ChainState, Coord, PredictedChain, Settling, VehicleTask, CHAIN_START,
+};
 
 use super::bifurcation::period_counts;
 use super::driver::{title, Context, Outcome};
@@ -27,7 +29,7 @@ use super::driver::{title, Context, Outcome};
 /// The jump events of one coordinate, each with its largest jump.
 pub(super) type CoordEvents = (String, Vec<(JumpEvent, ridechaos_core::sweep::Jump)>);
 
-pub(super) type Records = Vec<ridechaos_core::sweep::Record<Point, PointOutcome, VehicleState>>;
+pub(super) type Records = Vec<ridechaos_core::sweep::Record<Point, PointOutcome, ChainState>>;
 
 pub(super) fn frequency_response(
     study: &Study,
@@ -74,8 +76,8 @@ pub(super) fn frequency_response(
         let mut sink = Collect::new();
         sweep
             .run(
-                &task,
-                &[0.0; STATE_LEN],
+                &PredictedChain(&task),
+                &CHAIN_START,
                 &RunControl::new(),
                 &mut sink,
                 &mut (),

@@ -14,8 +14,11 @@
 //!
 //! By default each frequency's transient ends once its section settles (see [`Settling`]):
 //! the fixed window is then its cap, and a settled frequency keeps
-//! [`SETTLED_KEPT_PERIODS`]. With [`ResponseRequest::settle_tolerance`] `None`, or under
-//! unilateral tyre contact, every frequency gets the fixed window.
+//! [`SETTLED_KEPT_PERIODS`]. Once three frequencies in a row have settled along a smooth
+//! branch, the next one starts from the state extrapolated along it rather than from the
+//! last end state ([`PredictedChain`]). With [`ResponseRequest::settle_tolerance`] `None`,
+//! or under unilateral tyre contact, every frequency gets the fixed window and starts where
+//! the last one ended.
 //!
 //! By default no orbit is confirmed by Newton shooting (on the 11-DOF model 3-8 ms a point
 //! above 0.5 Hz, up to 125 ms at 0.01 Hz: the 0.01-10 Hz grid up and down takes about 2.4
@@ -35,7 +38,8 @@ use ridechaos_core::sweep::{
 };
 use ridechaos_io::{CsvWriter, FileSpec, IoError, Part, PartSink, Rows, Staging, Val};
 use ridechaos_models::vehicle::{
-    Coord, ParamError, Settling, TyreContact, VehicleState, VehicleTask, STATE_LEN,
+    ChainState, Coord, ParamError, PredictedChain, Settling, TyreContact, VehicleTask, CHAIN_START,
+    CHAIN_STATE_LEN,
 };
 use ridechaos_plot::{Axes, Curve, FigureSpec, FrequencyResponse, Panel};
 use serde_json::{json, Value};
@@ -115,7 +119,7 @@ pub struct ResponseRequest {
     pub shard: Shard,
 }
 
-type Outcome = SweepOutcome<VehicleState, ParamError, IoError>;
+type Outcome = SweepOutcome<ChainState, ParamError, IoError>;
 
 /// A validated frequency response, ready to run.
 pub struct Response {
@@ -279,7 +283,7 @@ impl Response {
     }
 
     /// One part of `staging` per sweep (what an earlier run left is kept, for `--resume`).
-    pub fn open_parts(&self, staging: &Staging) -> Result<Vec<Part<STATE_LEN>>> {
+    pub fn open_parts(&self, staging: &Staging) -> Result<Vec<Part<CHAIN_STATE_LEN>>> {
         let files = self.files();
         Ok(self
             .sweeps
@@ -293,10 +297,10 @@ impl Response {
     /// With two sweeps and `threads >= 2` they run side by side.
     pub fn run(
         &self,
-        parts: &mut [Part<STATE_LEN>],
+        parts: &mut [Part<CHAIN_STATE_LEN>],
         max_points: Option<usize>,
         on_point: &(dyn Fn() + Sync),
-    ) -> Result<Vec<SweepReport<VehicleState>>> {
+    ) -> Result<Vec<SweepReport<ChainState>>> {
         let extra = ExtraColumns::of(&self.task);
         let mut budget = max_points;
         let limits: Vec<Option<usize>> = self
@@ -312,7 +316,7 @@ impl Response {
             })
             .collect();
         let run_one =
-            |sweep: &Sweep, part: &mut Part<STATE_LEN>, limit: Option<usize>| -> Outcome {
+            |sweep: &Sweep, part: &mut Part<CHAIN_STATE_LEN>, limit: Option<usize>| -> Outcome {
                 let direction = sweep.direction();
                 let (coords, extra) = (&self.coords, &extra);
                 let settling = self.settling.is_some();
@@ -322,8 +326,8 @@ impl Response {
                 let control = part.control(limit);
                 let mut sink = PartSink::new(part, &format);
                 sweep.run(
-                    &self.task,
-                    &[0.0; STATE_LEN],
+                    &PredictedChain(&self.task),
+                    &CHAIN_START,
                     &control,
                     &mut sink,
                     &mut |_, _| on_point(),
