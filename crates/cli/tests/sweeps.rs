@@ -13,7 +13,7 @@ use tempfile::TempDir;
 
 mod common;
 
-use common::ridechaos;
+use common::{json, ridechaos};
 
 /// A periodic(1) bifurcation sweep over k_b, with extra arguments.
 fn k_b_sweep(out: &Path, extra: &[&str]) -> Command {
@@ -496,6 +496,19 @@ fn settled_after(out: &Path) -> Vec<u64> {
         .collect()
 }
 
+/// `freq_hz`, `direction` and `section_period` of each row of a response's `points.csv`.
+fn section_periods(out: &Path) -> Vec<[String; 3]> {
+    let points = text(out.join("points.csv"));
+    points
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            [c[1].to_string(), c[2].to_string(), c[6].to_string()]
+        })
+        .collect()
+}
+
 #[test]
 fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
     // Below 1.65 Hz by 0.1 Hz (z_b, z_s): jumps in both sweeps and a non-period-1 band from
@@ -510,9 +523,30 @@ fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
         let full = t.path().join(format!("{name}_full"));
         response(&settled, range, coords, &[]);
         response(&full, range, coords, &["--full-windows"]);
-        let features = response_features(&settled);
-        assert_eq!(features, response_features(&full), "{name}");
+        // The same jumps and hysteresis bands (all but the last entry, the non-period-1
+        // bands).
+        let (mut features, mut full_features) =
+            (response_features(&settled), response_features(&full));
+        let (bands, full_bands) = (features.pop(), full_features.pop());
+        assert_eq!(features, full_features, "{name}");
         assert!(features.len() > 1, "{name}: {features:?}");
+        if name == "bands" {
+            assert_eq!(bands, full_bands, "{name}");
+        }
+        // The settled run's points start from predicted states once the branch is smooth,
+        // so on a coarse grid a point may land on another of coexisting attractors than the
+        // fixed windows' plain continuation. Wherever the two differ in section period, the
+        // settled one must be period 1 on an orbit Newton confirms stable from rest.
+        for (a, b) in section_periods(&settled).iter().zip(section_periods(&full)) {
+            assert_eq!(a[..2], b[..2]);
+            if a[2] == b[2] {
+                continue;
+            }
+            assert_eq!(a[2], "1", "{name}: {a:?} against {b:?}");
+            let v = json(&["classify", "--set", &format!("freq={}", a[0])]);
+            assert_eq!(v["verdict"], "periodic", "{name}: {a:?}");
+            assert_eq!(v["evidence"]["orbit"]["period"], 1, "{name}: {a:?}");
+        }
         // Never past the fixed transient of 20 periods (2 s at most at these frequencies).
         let used = settled_after(&settled);
         assert!(used.iter().all(|&n| (2..=20).contains(&n)), "{used:?}");

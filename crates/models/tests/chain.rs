@@ -22,11 +22,9 @@ fn response<T: PointTask<Output = PointOutcome>>(
     sink.records.into_iter().map(|r| r.output).collect()
 }
 
-#[test]
-fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits() {
-    // 3.00-3.06 Hz by 0.001 Hz, 11 DOF: period-1 orbits whose slowest Floquet multipliers
-    // lie near 0.8 per period, so that the plain continuation needs 20-30 periods to settle
-    // to 1e-6 of the range. The cap of 200 periods lets every point settle either way.
+/// The 11-DOF frequency response's task, z_s recorded, settling to 1e-6 within a cap of
+/// `cap` transient periods, the fixed window 10 periods and at least 2 s.
+fn settling_task(cap: u64) -> VehicleTask {
     let vehicle = Vehicle::new(&Params::default(), Seats::all()).unwrap();
     let coords = vec![Coord {
         name: "z_s".into(),
@@ -36,14 +34,14 @@ fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits()
         integrator: Integrator::Rk4 {
             steps_per_period: 200,
         },
-        transient: 200,
+        transient: cap,
         periods: 10,
         min_transient_s: 0.0,
-        min_window_s: 0.0,
+        min_window_s: 2.0,
         max_step: 1.0 / 280.0,
         lyapunov: false,
     };
-    let task = VehicleTask::new(
+    VehicleTask::new(
         Params::default(),
         Seats::all(),
         vec!["freq".into()],
@@ -55,7 +53,15 @@ fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits()
     .with_settling(Settling {
         tolerance: 1e-6,
         kept_periods: 2,
-    });
+    })
+}
+
+#[test]
+fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits() {
+    // 3.00-3.06 Hz by 0.001 Hz, 11 DOF: period-1 orbits whose slowest Floquet multipliers
+    // lie near 0.8 per period, so that the plain continuation needs 20-30 periods to settle
+    // to 1e-6 of the range. The cap of 200 periods lets every point settle either way.
+    let task = settling_task(200);
     let grid = Grid::new(3.0, 3.06, 0.001).unwrap();
     let plain = response(&task, grid, &[0.0; STATE_LEN]);
     let predicted = response(&PredictedChain(&task), grid, &CHAIN_START);
@@ -86,5 +92,30 @@ fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits()
         let d = (p.amplitude[0] - q.amplitude[0]).abs();
         assert!(d < 1e-4 * largest, "point {i}: {d:e} of {largest}");
         assert_eq!(p.section_period, q.section_period, "point {i}");
+    }
+}
+
+#[test]
+fn a_window_that_ends_settled_starts_the_prediction_where_no_transient_settles() {
+    // 8.00-8.03 Hz: the slowest multiplier is about 0.93 per period, so that a plain
+    // continuation needs about 27 periods to settle and never does within the cap of 20.
+    // Once the kept windows (16 periods, 2 s) of three points in a row end settled, the
+    // predicted starts settle within the cap.
+    let task = settling_task(20);
+    let grid = Grid::new(8.0, 8.03, 0.001).unwrap();
+    let plain = response(&task, grid, &[0.0; STATE_LEN]);
+    let predicted = response(&PredictedChain(&task), grid, &CHAIN_START);
+    let settled = |points: &[PointOutcome]| {
+        points
+            .iter()
+            .filter(|p| p.settled_after.is_some_and(|n| n < 20))
+            .count()
+    };
+    assert_eq!(settled(&plain), 0);
+    assert!(settled(&predicted) >= 20, "{} of 31", settled(&predicted));
+    let largest = plain.iter().map(|p| p.amplitude[0]).fold(0.0, f64::max);
+    for (i, (p, q)) in plain.iter().zip(&predicted).enumerate() {
+        let d = (p.amplitude[0] - q.amplitude[0]).abs();
+        assert!(d < 1e-4 * largest, "point {i}: {d:e} of {largest}");
     }
 }

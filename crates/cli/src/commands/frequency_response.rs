@@ -81,10 +81,11 @@ pub struct FrequencyResponseArgs {
     /// keeps 2 periods (amplitude, and the period-1 section test over three section
     /// points); one that does not settle keeps the fixed window. points.csv then gains
     /// the column settled_after (transient periods used). Once three frequencies in a row
-    /// settled along a smooth branch (their two steps within a factor 2 in length), the
-    /// next starts from the state extrapolated through the last two (a secant predictor)
-    /// instead of the last end state. Not under --tyre-contact unilateral, whose contact
-    /// tally needs the fixed window.
+    /// ended settled (their transient, or the end of their kept window) along a smooth
+    /// branch (the last two steps between end states differ by at most half the last one),
+    /// the next starts from the state extrapolated through the last two (a secant
+    /// predictor) instead of the last end state. Not under --tyre-contact unilateral, whose
+    /// contact tally needs the fixed window.
     #[arg(long, value_name = "X", default_value_t = DEFAULT_SETTLE_TOLERANCE)]
     pub settle_tolerance: f64,
     /// Fixed windows at every frequency (--transient and --periods, stretched by

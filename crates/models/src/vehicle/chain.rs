@@ -1,7 +1,9 @@
 //! The continuation of a frequency response whose transients settle: each point starts
 //! from the state extrapolated along the branch of the points before it (a secant
 //! predictor), so that a settled orbit followed from one frequency to the next starts
-//! close to its next orbit and settles in a few periods.
+//! close to its next orbit and settles in a few periods. A point counts as settled here
+//! when it ended on a settled orbit: its transient settled, or its kept window ended
+//! settled ([`VehicleTask::advance_settling`]).
 
 use ridechaos_core::sweep::{Deferred, Point, PointOutcome, PointTask};
 
@@ -9,81 +11,84 @@ use super::sweep::VehicleTask;
 use super::{ParamError, VehicleState, STATE_LEN};
 
 /// Length of a [`ChainState`].
-pub const CHAIN_STATE_LEN: usize = 2 * STATE_LEN + 2;
+pub const CHAIN_STATE_LEN: usize = 3 * STATE_LEN + 1;
 
 /// What a settling continuation carries from one point to the next, as one array (the
-/// form a sweep's journal keeps for `--resume`): `[last | before | settled | step]`, where
-/// `last` is the end state of the last point, `before` the end state of the point before
-/// it, `settled` how many points in a row up to the last one settled their transient
-/// (at most 3), and `step` the length of the step from `before`'s own predecessor to
-/// `before` (meaningful once `settled` is 3). All zero at the start of a chain.
+/// form a sweep's journal keeps for `--resume`): `[last | before | earlier step | settled]`,
+/// where `last` is the end state of the last point, `before` the end state of the point
+/// before it, `earlier step` the step from its predecessor's end state to `before`, and
+/// `settled` how many points in a row up to the last one ended settled (at most 3). All
+/// zero at the start of a chain.
 pub type ChainState = [f64; CHAIN_STATE_LEN];
 
+/// Start of the end state before the last one in a [`ChainState`].
+const BEFORE: usize = STATE_LEN;
+/// Start of the earlier step in a [`ChainState`].
+const EARLIER_STEP: usize = 2 * STATE_LEN;
 /// Index of the settled-run count in a [`ChainState`].
-const SETTLED: usize = 2 * STATE_LEN;
-/// Index of the earlier step's length in a [`ChainState`].
-const STEP: usize = 2 * STATE_LEN + 1;
+const SETTLED: usize = 3 * STATE_LEN;
 
 /// The chain at its start: from rest, with nothing to extrapolate from.
 pub const CHAIN_START: ChainState = [0.0; CHAIN_STATE_LEN];
 
-/// Largest ratio between the lengths of the last two steps along the branch (in the
-/// settling test's norm: the largest change of any state component) for which the
-/// branch counts as smooth and is extrapolated. Past it (a jump between coexisting orbits
-/// between two settled points, say) the next point starts where the last one ended.
-pub const SMOOTH_STEP_RATIO: f64 = 2.0;
+/// Largest change between the last two steps along the branch, relative to the last
+/// step's length (both in the settling test's norm: the largest of any state component),
+/// for which the branch is extrapolated. The extrapolation is off by about that change, the
+/// plain continuation by about the last step, so the extrapolation is used only where it
+/// is expected to start at most half as far from the next orbit; a jump between coexisting
+/// orbits, a step too coarse for the branch's curvature, or end states whose residual
+/// transients are as large as their steps fail it, and the next point starts where the
+/// last one ended.
+pub const MAX_STEP_CHANGE: f64 = 0.5;
 
 /// The end state of the last point of `chain`.
 pub fn last_end(chain: &ChainState) -> VehicleState {
     let mut end = [0.0; STATE_LEN];
-    end.copy_from_slice(&chain[..STATE_LEN]);
+    end.copy_from_slice(&chain[..BEFORE]);
     end
 }
 
-/// Largest change of any component from `a` to `b`.
-fn step_length(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0_f64, |m, (x, y)| m.max((y - x).abs()))
+/// The step from `a` to `b`, component by component.
+fn step(a: &[f64], b: &[f64]) -> VehicleState {
+    std::array::from_fn(|j| b[j] - a[j])
 }
 
-/// Where the next point of `chain` starts. When the last three points settled and their
-/// two steps along the branch differ in length by at most [`SMOOTH_STEP_RATIO`] (neither
-/// zero), the secant through the last two end states extrapolated by one step,
+/// Largest magnitude of any component.
+fn length(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+/// Where the next point of `chain` starts. When the last three points ended settled and
+/// the last two steps along the branch differ by at most [`MAX_STEP_CHANGE`] times the
+/// last one's length, the secant through the last two end states extrapolated by one step,
 /// `last + (last - before)` component by component; otherwise the last end state, as a
 /// plain continuation does. On a uniform grid the extrapolation's error is of second order
 /// in the step where the plain continuation's is of first order.
 pub fn predicted_start(chain: &ChainState) -> VehicleState {
     let last = last_end(chain);
-    let before = &chain[STATE_LEN..SETTLED];
-    let step = step_length(before, &last);
-    let earlier = chain[STEP];
+    let last_step = step(&chain[BEFORE..EARLIER_STEP], &last);
+    let change = step(&chain[EARLIER_STEP..SETTLED], &last_step);
     let smooth = chain[SETTLED] >= 3.0
-        && step > 0.0
-        && earlier > 0.0
-        && step <= SMOOTH_STEP_RATIO * earlier
-        && earlier <= SMOOTH_STEP_RATIO * step;
+        && length(&last_step) > 0.0
+        && length(&change) <= MAX_STEP_CHANGE * length(&last_step);
     if !smooth {
         return last;
     }
-    let mut start = last;
-    for (x, b) in start.iter_mut().zip(before) {
-        *x += *x - b;
-    }
-    start
+    std::array::from_fn(|j| last[j] + last_step[j])
 }
 
-/// The chain after a point that ended at `end` and settled its transient or not.
+/// The chain after a point that ended at `end`, on a settled orbit or not.
 pub fn next_chain(chain: &ChainState, end: &VehicleState, settled: bool) -> ChainState {
     let mut next = [0.0; CHAIN_STATE_LEN];
-    next[..STATE_LEN].copy_from_slice(end);
-    next[STATE_LEN..SETTLED].copy_from_slice(&chain[..STATE_LEN]);
+    next[..BEFORE].copy_from_slice(end);
+    next[BEFORE..EARLIER_STEP].copy_from_slice(&chain[..BEFORE]);
+    next[EARLIER_STEP..SETTLED]
+        .copy_from_slice(&step(&chain[BEFORE..EARLIER_STEP], &chain[..BEFORE]));
     next[SETTLED] = if settled {
         (chain[SETTLED] + 1.0).min(3.0)
     } else {
         0.0
     };
-    next[STEP] = step_length(&chain[STATE_LEN..SETTLED], &chain[..STATE_LEN]);
     next
 }
 
@@ -191,6 +196,17 @@ mod tests {
             bits(&predicted_start(&CHAIN_START)),
             bits(&[0.0; STATE_LEN])
         );
+    }
+
+    #[test]
+    fn a_branch_too_curved_for_its_step_is_not_extrapolated() {
+        let at = |v: f64| -> VehicleState { [v; STATE_LEN] };
+        // Steps 1 then 3: they differ by 2, more than half the last one.
+        let chain = chain_after(&[(at(0.0), true), (at(1.0), true), (at(4.0), true)]);
+        assert_eq!(bits(&predicted_start(&chain)), bits(&at(4.0)));
+        // Steps 1 then 1.5: they differ by 0.5, a third of the last one: one more step.
+        let chain = chain_after(&[(at(0.0), true), (at(1.0), true), (at(2.5), true)]);
+        assert_eq!(bits(&predicted_start(&chain)), bits(&at(4.0)));
     }
 
     #[test]

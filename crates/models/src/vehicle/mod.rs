@@ -23,7 +23,7 @@ mod trig;
 
 pub use chain::{
     last_end, next_chain, predicted_start, ChainState, PredictedChain, CHAIN_START,
-    CHAIN_STATE_LEN, SMOOTH_STEP_RATIO,
+    CHAIN_STATE_LEN, MAX_STEP_CHANGE,
 };
 pub use contact::TyreContact;
 pub use contact_stats::{

@@ -174,8 +174,10 @@ impl VehicleTask {
             .map(|(rest, end, _)| (rest, end))
     }
 
-    /// As [`VehicleTask::advance`], and whether the point's transient settled (always
-    /// `false` for a task without settling, or one that tallies its contact).
+    /// As [`VehicleTask::advance`], and whether the point ended on a settled orbit: its
+    /// transient settled, or the last two periods of its kept window moved by at most the
+    /// settling tolerance (always `false` for a task without settling, or one that tallies
+    /// its contact, and at a diverged point).
     pub fn advance_settling(
         &self,
         values: &[f64],
@@ -225,7 +227,10 @@ impl VehicleTask {
             ..window
         };
         let trajectory = simulate_from(&vehicle, integrator, 0.0, state, &kept_window);
-        let settled = settled && trajectory.is_ok();
+        // A point that reached its cap may still have settled by the end of its window.
+        let end_settled = trajectory
+            .as_ref()
+            .is_ok_and(|t| settled || window_end_settled(t, vehicle.dim(), settling.tolerance));
         let end = end_state(&trajectory);
         let later = self.classify_later(vehicle, kept_window, trajectory);
         let rest = move || {
@@ -235,7 +240,7 @@ impl VehicleTask {
             }
             outcome
         };
-        Ok((Box::new(rest), end, settled))
+        Ok((Box::new(rest), end, end_settled))
     }
 
     /// Integrate the transient of `window` from `start` period by period until the section
@@ -257,12 +262,7 @@ impl VehicleTask {
         let mut settled_before = false;
         for n in 1..=window.transient_periods {
             let t = simulate_from(vehicle, &self.settings.integrator, 0.0, state, &one_period)?;
-            let (from, to) = (t.section[0], t.section[t.section.len() - 1]);
-            let range = (0..dim)
-                .map(|j| t.max_state[j] - t.min_state[j])
-                .fold(REST_RANGE, f64::max);
-            let change = (0..dim).fold(0.0_f64, |m, j| m.max((to[j] - from[j]).abs()));
-            let settled = change <= settling.tolerance * range;
+            let settled = moved_within(&t, 0, t.section.len() - 1, dim, settling.tolerance);
             state = t.final_state;
             if settled && settled_before {
                 return Ok((state, n));
@@ -569,6 +569,33 @@ impl LaterOutcome<'_> {
         };
         task.outcome_of(c, &trajectory)
     }
+}
+
+/// Whether the section of `t` moved from point `from` to point `to` by at most `tolerance`
+/// times the motion's range over `t` (largest change of any of the `dim` state components
+/// against their largest range, at least [`REST_RANGE`]): the test of [`Settling`].
+fn moved_within(
+    t: &Trajectory<VehicleState>,
+    from: usize,
+    to: usize,
+    dim: usize,
+    tolerance: f64,
+) -> bool {
+    let (a, b) = (&t.section[from], &t.section[to]);
+    let range = (0..dim)
+        .map(|j| t.max_state[j] - t.min_state[j])
+        .fold(REST_RANGE, f64::max);
+    let change = (0..dim).fold(0.0_f64, |m, j| m.max((b[j] - a[j]).abs()));
+    change <= tolerance * range
+}
+
+/// Whether the kept window of `t` ends settled by [`Settling`]'s test: its section moved by
+/// at most `tolerance` of the range over the window in each of its last two periods.
+fn window_end_settled(t: &Trajectory<VehicleState>, dim: usize, tolerance: f64) -> bool {
+    let n = t.section.len();
+    n >= 3
+        && moved_within(t, n - 3, n - 2, dim, tolerance)
+        && moved_within(t, n - 2, n - 1, dim, tolerance)
 }
 
 /// Where a continuation goes on after a point: the end of its trajectory, or the rest state
