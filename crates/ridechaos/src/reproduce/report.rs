@@ -817,8 +817,8 @@ const METHOD: &str = "
   attractors or a bifurcation of another orbit.
 - The frequency response (figure 5) runs the paper's grid, 0.01-10 Hz in steps of 0.001
   Hz, up and down with the state continued. Each frequency starts from the state left by
-  the previous one (once three frequencies in a row have settled along a smooth branch,
-  from the state extrapolated along it through the last two: a secant predictor) and
+  the previous one (once three frequencies in a row have ended settled along a smooth
+  branch, from the state extrapolated along it through the last two: a secant predictor) and
   integrates its transient a period at a time until the section has
   moved by at most 1e-6 of the motion's range over each of the last two periods (at least
   2 periods, at most the fixed window: 20 periods, or 5 s where that is longer); a settled
