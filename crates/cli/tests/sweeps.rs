@@ -559,8 +559,8 @@ fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
 
 #[test]
 fn a_resumed_frequency_response_starts_its_points_where_the_whole_run_does() {
-    // The chain state kept for --resume holds the two end states and the settled count of
-    // the secant predictor: the cut falls after three settled points in a row, so that the
+    // The chain state kept for --resume holds what the secant predictor needs (two end
+    // states, the earlier step and the settled count): the cut falls after three settled points in a row, so that the
     // resumed points start from extrapolated states.
     let t = tmp();
     let (whole, cut) = (t.path().join("whole"), t.path().join("cut"));
@@ -568,32 +568,15 @@ fn a_resumed_frequency_response_starts_its_points_where_the_whole_run_does() {
     response(&whole, range, "z_s", &[]);
     let used = settled_after(&whole);
     assert!(used[..6].iter().all(|&n| n < 20), "{used:?}");
-    for extra in [
-        &["--max-points", "6"][..],
-        &["--resume", "--max-points", "15"],
-        &["--resume"],
+    for (extra, completed) in [
+        (&["--max-points", "6"][..], 6),
+        (&["--resume", "--max-points", "15"], 21),
     ] {
-        let output = ridechaos()
-            .args(["frequency-response", "--from", range[0], "--to", range[1]])
-            .args([
-                "--step",
-                range[2],
-                "--direction",
-                "both",
-                "--coord",
-                "z_s",
-                "--out",
-            ])
-            .arg(&cut)
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        let summary = response(&cut, range, "z_s", extra);
+        assert_eq!(summary["finished"], false, "{extra:?}: {summary}");
+        assert_eq!(summary["completed"], completed, "{extra:?}: {summary}");
     }
+    response(&cut, range, "z_s", &["--resume"]);
     for file in [
         "frequency_response.csv",
         "points.csv",

@@ -56,6 +56,17 @@ fn settling_task(cap: u64) -> VehicleTask {
     })
 }
 
+/// The recorded amplitudes of `a` and `b` point by point agree within 1e-4 of the largest
+/// of `a`'s.
+fn assert_same_amplitudes(a: &[PointOutcome], b: &[PointOutcome]) {
+    assert_eq!(a.len(), b.len());
+    let largest = a.iter().map(|p| p.amplitude[0]).fold(0.0, f64::max);
+    for (i, (p, q)) in a.iter().zip(b).enumerate() {
+        let d = (p.amplitude[0] - q.amplitude[0]).abs();
+        assert!(d < 1e-4 * largest, "point {i}: {d:e} of {largest}");
+    }
+}
+
 #[test]
 fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits() {
     // 3.00-3.06 Hz by 0.001 Hz, 11 DOF: period-1 orbits whose slowest Floquet multipliers
@@ -87,10 +98,8 @@ fn a_predicted_start_settles_a_lightly_damped_branch_sooner_at_the_same_orbits()
     // Both settled to 1e-6 of the range per period on orbits whose slowest multiplier is
     // about 0.8, so each end state lies within about 1e-6 / (1 - 0.8) = 5e-6 of the range
     // from its orbit: the amplitudes agree to well within 1e-4 of the largest.
-    let largest = plain.iter().map(|p| p.amplitude[0]).fold(0.0, f64::max);
+    assert_same_amplitudes(&plain, &predicted);
     for (i, (p, q)) in plain.iter().zip(&predicted).enumerate() {
-        let d = (p.amplitude[0] - q.amplitude[0]).abs();
-        assert!(d < 1e-4 * largest, "point {i}: {d:e} of {largest}");
         assert_eq!(p.section_period, q.section_period, "point {i}");
     }
 }
@@ -113,9 +122,5 @@ fn a_window_that_ends_settled_starts_the_prediction_where_no_transient_settles()
     };
     assert_eq!(settled(&plain), 0);
     assert!(settled(&predicted) >= 20, "{} of 31", settled(&predicted));
-    let largest = plain.iter().map(|p| p.amplitude[0]).fold(0.0, f64::max);
-    for (i, (p, q)) in plain.iter().zip(&predicted).enumerate() {
-        let d = (p.amplitude[0] - q.amplitude[0]).abs();
-        assert!(d < 1e-4 * largest, "point {i}: {d:e} of {largest}");
-    }
+    assert_same_amplitudes(&plain, &predicted);
 }

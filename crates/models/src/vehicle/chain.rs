@@ -126,11 +126,11 @@ impl PointTask<Point> for PredictedChain<'_> {
     }
 
     fn defers(&self) -> bool {
-        true
+        PointTask::<Point>::defers(self.0)
     }
 
     fn deferred_batch(&self) -> usize {
-        self.0.exponent_lanes()
+        PointTask::<Point>::deferred_batch(self.0)
     }
 }
 

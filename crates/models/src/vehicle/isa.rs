@@ -7,8 +7,7 @@ use ridechaos_core::isa;
 use ridechaos_core::lanes::Lane;
 
 use super::equations::Coefficients;
-use super::model::VehicleState;
-use super::model::STATE_LEN;
+use super::model::{VehicleState, STATE_LEN};
 use super::tangent::{jvp_into, jvps_into, Factors};
 
 /// An instruction set of the processor.
@@ -101,9 +100,7 @@ impl Isa {
         }
         c.linearize_into(height, rate, y, out, factors)
     }
-}
 
-impl Isa {
     /// [`jvps_into`] compiled for this instruction set (256-bit registers at most: one
     /// vehicle's four corners side by side).
     #[inline(always)]

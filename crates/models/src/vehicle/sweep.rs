@@ -399,7 +399,7 @@ impl VehicleTask {
 
     /// Continuation points whose classification may wait so that their exponents share SIMD
     /// lanes: the lanes with `--lyapunov`, else one.
-    pub(super) fn exponent_lanes(&self) -> usize {
+    fn exponent_lanes(&self) -> usize {
         if self.settings.lyapunov {
             LaneWidth::native().lanes()
         } else {

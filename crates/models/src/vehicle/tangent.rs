@@ -80,25 +80,8 @@ pub(super) fn jvps_into(
     vs: &[VehicleState],
     out: &mut [VehicleState],
 ) {
-    // One copy per seat count, as for the right-hand side.
-    match c.seats {
-        0 => jvps_with_seats::<0>(c, f, vs, out),
-        1 => jvps_with_seats::<1>(c, f, vs, out),
-        2 => jvps_with_seats::<2>(c, f, vs, out),
-        3 => jvps_with_seats::<3>(c, f, vs, out),
-        _ => jvps_with_seats::<4>(c, f, vs, out),
-    }
-}
-
-#[inline(always)]
-fn jvps_with_seats<const NP: usize>(
-    c: &Coefficients<f64>,
-    f: &Factors,
-    vs: &[VehicleState],
-    out: &mut [VehicleState],
-) {
     for (v, o) in vs.iter().zip(out) {
-        jvp_with_seats::<f64, NP>(c, f, v, o);
+        jvp_into(c, f, v, o);
     }
 }
 

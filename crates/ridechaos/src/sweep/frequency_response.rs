@@ -14,8 +14,8 @@
 //!
 //! By default each frequency's transient ends once its section settles (see [`Settling`]):
 //! the fixed window is then its cap, and a settled frequency keeps
-//! [`SETTLED_KEPT_PERIODS`]. Once three frequencies in a row have settled along a smooth
-//! branch, the next one starts from the state extrapolated along it rather than from the
+//! [`SETTLED_KEPT_PERIODS`]. Once three frequencies in a row have ended settled along a
+//! smooth branch, the next one starts from the state extrapolated along it rather than from the
 //! last end state ([`PredictedChain`]). With [`ResponseRequest::settle_tolerance`] `None`,
 //! or under unilateral tyre contact, every frequency gets the fixed window and starts where
 //! the last one ended.
