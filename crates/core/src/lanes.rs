@@ -201,7 +201,11 @@ impl<const L: usize> Lane for Pack<L> {
 /// The divergence check of the integration loop passes while any lane is bounded: a lane
 /// that diverges (its values may become infinite or NaN) never affects the others, and
 /// [`crate::simulation::simulate_lanes`] reports it as diverged on its own.
+///
+/// Aligned to a cache line, so that no pack of four lanes straddles two lines (the
+/// components start at offset 0, so [`State::as_slice`] sees them unchanged).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
 pub struct Bundle<const N: usize, const L: usize>(pub [Pack<L>; N]);
 
 impl<const N: usize, const L: usize> Bundle<N, L> {
@@ -277,8 +281,9 @@ impl<const N: usize, const L: usize> LaneState<L> for Bundle<N, L> {
 /// the [`TangentState<N, 2>`](crate::state::TangentState) of copy `k` that the
 /// [`Variational`](crate::Variational) system carries for one tangent vector, component
 /// for component, so the integrators combine each lane exactly as they combine it alone.
+/// Aligned to a cache line, as a [`Bundle`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(transparent)]
+#[repr(C, align(64))]
 pub struct TangentLanes<const N: usize, const L: usize>(pub [[Pack<L>; N]; 2]);
 
 impl<const N: usize, const L: usize> TangentLanes<N, L> {

@@ -32,8 +32,9 @@ pub enum LaneWidth {
 impl LaneWidth {
     /// The width sweeps use: four lanes. Measured on a 2-core AVX-512 Xeon, eight lanes
     /// (AVX-512) were no faster than four (AVX2), and one vehicle at a time was slowest; on
-    /// a 2-core AVX2 AMD EPYC, eight lanes (two 256-bit halves) took 1.24 s where four took
-    /// 1.17 s (121 points x 500 periods).
+    /// a 2-core AVX2 AMD EPYC, eight lanes (two 256-bit halves) took as long as four
+    /// (0.77 s, 121 points x 500 periods; 1.24 s against 1.17 s before the spring laws
+    /// were folded per corner).
     pub fn native() -> LaneWidth {
         LaneWidth::Four
     }

@@ -60,8 +60,52 @@ fn transmitted<T: Lane>(law: TyreContact, spring_damper: T, value: T) -> T {
     }
 }
 
-/// The paper's spring laws: x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres.
-const PAPER_LAWS: ([Power; 4], [Power; 4]) = ([Power::OneAndHalf; 4], [Power::OneAndQuarter; 4]);
+/// The spring laws of the four corners as the right-hand side reads them: corner by corner,
+/// so that constant laws fold their dispatch even where the corner loop does not unroll.
+trait SpringLaws: Copy {
+    /// The suspension law of corner `j`.
+    fn suspension(self, j: usize) -> Power;
+    /// The tyre law of corner `j`.
+    fn tyre(self, j: usize) -> Power;
+}
+
+/// The paper's spring laws, as constants: x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres.
+#[derive(Clone, Copy)]
+struct PaperLaws;
+
+impl PaperLaws {
+    const SUSPENSION: [Power; 4] = [Power::OneAndHalf; 4];
+    const TYRE: [Power; 4] = [Power::OneAndQuarter; 4];
+}
+
+impl SpringLaws for PaperLaws {
+    #[inline(always)]
+    fn suspension(self, _: usize) -> Power {
+        Power::OneAndHalf
+    }
+    #[inline(always)]
+    fn tyre(self, _: usize) -> Power {
+        Power::OneAndQuarter
+    }
+}
+
+/// Any spring laws, read from the coefficients.
+#[derive(Clone, Copy)]
+struct GivenLaws<'a> {
+    suspension: &'a [Power; 4],
+    tyre: &'a [Power; 4],
+}
+
+impl SpringLaws for GivenLaws<'_> {
+    #[inline(always)]
+    fn suspension(self, j: usize) -> Power {
+        self.suspension[j]
+    }
+    #[inline(always)]
+    fn tyre(self, j: usize) -> Power {
+        self.tyre[j]
+    }
+}
 
 /// The model's constants, one lane per vehicle: seats (occupied first, zero-padded) and
 /// corners (fl, fr, rl, rr). Spring laws are shared by the lanes.
@@ -178,15 +222,27 @@ impl<T: Lane> Coefficients<T> {
         out: &mut [T; STATE_LEN],
         factors: Option<&mut Factors<T>>,
     ) {
-        // One copy per seat count (every index is then a constant), and one for the paper's
-        // spring laws (no dispatch per corner).
-        const PAPER: ([Power; 4], [Power; 4]) = PAPER_LAWS;
-        if (self.suspension_power, self.tyre_power) == PAPER {
-            // The constants themselves, so that the inlined copy folds the dispatch.
-            self.evaluate_with_powers(PAPER.0, PAPER.1, road_height, road_rate, y, out, factors)
+        // One copy per seat count, and one for the paper's spring laws (no dispatch per
+        // corner).
+        if self.has_paper_laws() {
+            self.evaluate_with_laws(PaperLaws, road_height, road_rate, y, out, factors)
         } else {
-            let (s, t) = (self.suspension_power, self.tyre_power);
-            self.evaluate_with_powers(s, t, road_height, road_rate, y, out, factors)
+            let laws = self.given_laws();
+            self.evaluate_with_laws(laws, road_height, road_rate, y, out, factors)
+        }
+    }
+
+    /// Whether every corner has the paper's spring laws.
+    #[inline(always)]
+    fn has_paper_laws(&self) -> bool {
+        self.suspension_power == PaperLaws::SUSPENSION && self.tyre_power == PaperLaws::TYRE
+    }
+
+    #[inline(always)]
+    fn given_laws(&self) -> GivenLaws<'_> {
+        GivenLaws {
+            suspension: &self.suspension_power,
+            tyre: &self.tyre_power,
         }
     }
 
@@ -200,10 +256,10 @@ impl<T: Lane> Coefficients<T> {
         y: &[T; STATE_LEN],
     ) -> [T; 4] {
         // The paper's law as a constant (no dispatch per corner), as in `evaluate`.
-        if self.tyre_power == PAPER_LAWS.1 {
-            self.tyre_forces_with(PAPER_LAWS.1, road_height, road_rate, y)
+        if self.tyre_power == PaperLaws::TYRE {
+            self.tyre_forces_with(PaperLaws, road_height, road_rate, y)
         } else {
-            self.tyre_forces_with(self.tyre_power, road_height, road_rate, y)
+            self.tyre_forces_with(self.given_laws(), road_height, road_rate, y)
         }
     }
 
@@ -211,7 +267,7 @@ impl<T: Lane> Coefficients<T> {
     #[inline(always)]
     fn tyre_forces_with(
         &self,
-        power: [Power; 4],
+        laws: impl SpringLaws,
         road_height: &[T; 4],
         road_rate: &[T; 4],
         y: &[T; STATE_LEN],
@@ -222,7 +278,7 @@ impl<T: Lane> Coefficients<T> {
         for (j, force) in forces.iter_mut().enumerate() {
             let (q, v) = (y[wheel + j], y[dof + wheel + j]);
             let (_, _, spring_damper) =
-                self.tyre_law(power[j], j, q, v, road_height[j], road_rate[j]);
+                self.tyre_law(laws.tyre(j), j, q, v, road_height[j], road_rate[j]);
             *force = transmitted(self.tyre_contact, spring_damper, spring_damper);
         }
         forces
@@ -243,11 +299,9 @@ impl<T: Lane> Coefficients<T> {
 
     /// The right-hand side with these spring laws, one copy per seat count.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn evaluate_with_powers(
+    fn evaluate_with_laws(
         &self,
-        s: [Power; 4],
-        t: [Power; 4],
+        laws: impl SpringLaws,
         road_height: &[T; 4],
         road_rate: &[T; 4],
         y: &[T; STATE_LEN],
@@ -255,21 +309,19 @@ impl<T: Lane> Coefficients<T> {
         factors: Option<&mut Factors<T>>,
     ) {
         match self.seats {
-            0 => self.evaluate_with_seats::<0>(s, t, road_height, road_rate, y, out, factors),
-            1 => self.evaluate_with_seats::<1>(s, t, road_height, road_rate, y, out, factors),
-            2 => self.evaluate_with_seats::<2>(s, t, road_height, road_rate, y, out, factors),
-            3 => self.evaluate_with_seats::<3>(s, t, road_height, road_rate, y, out, factors),
-            _ => self.evaluate_with_seats::<4>(s, t, road_height, road_rate, y, out, factors),
+            0 => self.evaluate_with_seats::<0>(laws, road_height, road_rate, y, out, factors),
+            1 => self.evaluate_with_seats::<1>(laws, road_height, road_rate, y, out, factors),
+            2 => self.evaluate_with_seats::<2>(laws, road_height, road_rate, y, out, factors),
+            3 => self.evaluate_with_seats::<3>(laws, road_height, road_rate, y, out, factors),
+            _ => self.evaluate_with_seats::<4>(laws, road_height, road_rate, y, out, factors),
         }
     }
 
     /// The right-hand side for `NP` occupied seats, recording into `factors` if given.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn evaluate_with_seats<const NP: usize>(
         &self,
-        suspension_power: [Power; 4],
-        tyre_power: [Power; 4],
+        laws: impl SpringLaws,
         road_height: &[T; 4],
         road_rate: &[T; 4],
         y: &[T; STATE_LEN],
@@ -279,8 +331,9 @@ impl<T: Lane> Coefficients<T> {
         let np = NP;
         let dof = 7 + np;
         let zero = T::splat(0.0);
-        let q: [T; 7] = std::array::from_fn(|i| y[np + i]);
-        let v: [T; 7] = std::array::from_fn(|i| y[dof + np + i]);
+        // Body and wheel displacements and velocities, read in place (not copied).
+        let q = &y[np..np + 7];
+        let v = &y[dof + np..dof + np + 7];
         let (sin_phi, cos_phi) = trig::sin_cos_lanes(q[1]);
         let (sin_theta, cos_theta) = trig::sin_cos_lanes(q[2]);
         let roll_rate = cos_phi * v[1];
@@ -326,15 +379,17 @@ impl<T: Lane> Coefficients<T> {
             let damping = extension_rate
                 .select_nonnegative(self.damping_rebound[j], self.damping_compression[j]);
             let extension = disp - q[3 + j] - self.suspension_deflection[j];
-            let suspension_root = law_root(suspension_power[j], extension);
-            let suspension = signed_pow(suspension_power[j], extension, suspension_root)
+            let suspension_power = laws.suspension(j);
+            let suspension_root = law_root(suspension_power, extension);
+            let suspension = signed_pow(suspension_power, extension, suspension_root)
                 * self.suspension_coefficient[j]
                 + extension_rate * damping;
             heave = heave - suspension;
             roll = roll - suspension * self.corner_y[j];
             pitch = pitch + suspension * self.corner_x[j];
+            let tyre_power = laws.tyre(j);
             let (tyre_extension, tyre_root, spring_damper) = self.tyre_law(
-                tyre_power[j],
+                tyre_power,
                 j,
                 q[3 + j],
                 v[3 + j],
@@ -345,14 +400,14 @@ impl<T: Lane> Coefficients<T> {
             out[dof + np + 3 + j] = (suspension - tyre) * self.inv_unsprung_mass[j] - self.g;
             if let Some(f) = factors.as_deref_mut() {
                 f.suspension_stiffness[j] =
-                    signed_pow_slope(suspension_power[j], extension, suspension_root)
+                    signed_pow_slope(suspension_power, extension, suspension_root)
                         * self.suspension_coefficient[j];
                 f.suspension_damping[j] = damping;
                 let law = self.tyre_contact;
                 f.tyre_stiffness[j] = transmitted(
                     law,
                     spring_damper,
-                    signed_pow_slope(tyre_power[j], tyre_extension, tyre_root)
+                    signed_pow_slope(tyre_power, tyre_extension, tyre_root)
                         * self.tyre_coefficient[j],
                 );
                 f.tyre_damping[j] = transmitted(law, spring_damper, self.tyre_damping[j]);
