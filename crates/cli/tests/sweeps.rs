@@ -509,6 +509,18 @@ fn section_periods(out: &Path) -> Vec<[String; 3]> {
         .collect()
 }
 
+/// The files of the frequency responses in `a` and `b` are the same bytes.
+fn assert_same_response_files(a: &Path, b: &Path) {
+    for file in [
+        "frequency_response.csv",
+        "points.csv",
+        "jumps.csv",
+        "features.json",
+    ] {
+        assert_eq!(read(a.join(file)), read(b.join(file)), "{file}");
+    }
+}
+
 #[test]
 fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
     // Below 1.65 Hz by 0.1 Hz (z_b, z_s): jumps in both sweeps and a non-period-1 band from
@@ -560,8 +572,8 @@ fn frequency_response_settling_finds_the_jumps_and_bands_of_the_full_windows() {
 #[test]
 fn a_resumed_frequency_response_starts_its_points_where_the_whole_run_does() {
     // The chain state kept for --resume holds what the secant predictor needs (two end
-    // states, the earlier step and the settled count): the cut falls after three settled points in a row, so that the
-    // resumed points start from extrapolated states.
+    // states, the earlier step and the settled count): the cut falls after three settled
+    // points in a row, so that the resumed points start from extrapolated states.
     let t = tmp();
     let (whole, cut) = (t.path().join("whole"), t.path().join("cut"));
     let range = ["0.05", "1.65", "0.1"];
@@ -577,14 +589,7 @@ fn a_resumed_frequency_response_starts_its_points_where_the_whole_run_does() {
         assert_eq!(summary["completed"], completed, "{extra:?}: {summary}");
     }
     response(&cut, range, "z_s", &["--resume"]);
-    for file in [
-        "frequency_response.csv",
-        "points.csv",
-        "jumps.csv",
-        "features.json",
-    ] {
-        assert_eq!(read(whole.join(file)), read(cut.join(file)), "{file}");
-    }
+    assert_same_response_files(&whole, &cut);
 }
 
 #[test]
@@ -603,14 +608,7 @@ fn frequency_response_settled_bytes_do_not_depend_on_the_threads() {
             out
         })
         .collect();
-    for file in [
-        "frequency_response.csv",
-        "points.csv",
-        "jumps.csv",
-        "features.json",
-    ] {
-        assert_eq!(read(dirs[0].join(file)), read(dirs[1].join(file)), "{file}");
-    }
+    assert_same_response_files(&dirs[0], &dirs[1]);
 }
 
 #[test]
@@ -627,14 +625,7 @@ fn frequency_response_full_windows_gives_the_fixed_window_bytes() {
     );
     let expected =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/frequency_response_full_windows");
-    for file in [
-        "frequency_response.csv",
-        "points.csv",
-        "jumps.csv",
-        "features.json",
-    ] {
-        assert_eq!(read(out.join(file)), read(expected.join(file)), "{file}");
-    }
+    assert_same_response_files(&out, &expected);
 }
 
 #[test]
@@ -652,14 +643,7 @@ fn frequency_response_keeps_the_fixed_windows_under_unilateral_contact() {
         "z_s",
         &["--tyre-contact", "unilateral", "--full-windows"],
     );
-    for file in [
-        "frequency_response.csv",
-        "points.csv",
-        "jumps.csv",
-        "features.json",
-    ] {
-        assert_eq!(read(unilateral.join(file)), read(full.join(file)), "{file}");
-    }
+    assert_same_response_files(&unilateral, &full);
     assert!(!text(unilateral.join("points.csv")).contains("settled_after"));
 }
 

@@ -7,7 +7,7 @@
 
 use ridechaos_core::sweep::{Deferred, Point, PointOutcome, PointTask};
 
-use super::sweep::VehicleTask;
+use super::sweep::{largest_magnitude, VehicleTask};
 use super::{ParamError, VehicleState, STATE_LEN};
 
 /// Length of a [`ChainState`].
@@ -53,9 +53,9 @@ fn step(a: &[f64], b: &[f64]) -> VehicleState {
     std::array::from_fn(|j| b[j] - a[j])
 }
 
-/// Largest magnitude of any component.
+/// Largest magnitude of any component (the settling test's norm).
 fn length(v: &[f64]) -> f64 {
-    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+    largest_magnitude(v.iter().copied())
 }
 
 /// Where the next point of `chain` starts. When the last three points ended settled and

@@ -238,6 +238,7 @@ impl<T: Lane> Coefficients<T> {
         self.suspension_power == PaperLaws::SUSPENSION && self.tyre_power == PaperLaws::TYRE
     }
 
+    /// The spring laws of the coefficients, read corner by corner.
     #[inline(always)]
     fn given_laws(&self) -> GivenLaws<'_> {
         GivenLaws {

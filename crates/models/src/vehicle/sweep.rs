@@ -585,8 +585,13 @@ fn moved_within(
     let range = (0..dim)
         .map(|j| t.max_state[j] - t.min_state[j])
         .fold(REST_RANGE, f64::max);
-    let change = (0..dim).fold(0.0_f64, |m, j| m.max((b[j] - a[j]).abs()));
+    let change = largest_magnitude((0..dim).map(|j| b[j] - a[j]));
     change <= tolerance * range
+}
+
+/// The largest magnitude of `values` (0 for none): the norm of the settling test.
+pub(super) fn largest_magnitude(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(0.0_f64, |m, x| m.max(x.abs()))
 }
 
 /// Whether the kept window of `t` ends settled by [`Settling`]'s test: its section moved by
