@@ -355,18 +355,23 @@ impl<X: State> Extremes<X> {
             self.seen = true;
             return;
         }
-        for ((lo, hi), v) in self
+        // The new extremes are computed from copies of the old ones, so that no slot is
+        // written with a value read from itself: the compiler would turn that into a masked
+        // store, which is slow on some processors, where this loop compiles to plain vector
+        // min, max and stores.
+        let (old_min, old_max) = (self.min, self.max);
+        let (lo, hi, v) = (old_min.as_slice(), old_max.as_slice(), y.as_slice());
+        for (i, (new_lo, new_hi)) in self
             .min
             .as_mut_slice()
             .iter_mut()
             .zip(self.max.as_mut_slice().iter_mut())
-            .zip(y.as_slice())
+            .enumerate()
         {
             // Comparisons rather than `f64::min`, whose NaN rule costs instructions: a state
-            // with NaN never reaches an observer (the integration stops as diverged). Both
-            // slots are always written, so the loop compiles to vector min and max.
-            *lo = if *v < *lo { *v } else { *lo };
-            *hi = if *v > *hi { *v } else { *hi };
+            // with NaN never reaches an observer (the integration stops as diverged).
+            *new_lo = if v[i] < lo[i] { v[i] } else { lo[i] };
+            *new_hi = if v[i] > hi[i] { v[i] } else { hi[i] };
         }
     }
 }
@@ -385,5 +390,50 @@ impl<X: State> Observer<X> for Extremes<X> {
         }
         self.include(step.y);
         Control::Continue
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::DenseOutput;
+
+    /// An interpolant the extremes never ask for.
+    struct NoInterpolant;
+
+    impl DenseOutput<[f64; 3]> for NoInterpolant {
+        fn at(&self, _: f64) -> [f64; 3] {
+            unreachable!("the extremes read only the step ends")
+        }
+    }
+
+    fn bits(x: [f64; 3]) -> [u64; 3] {
+        x.map(f64::to_bits)
+    }
+
+    #[test]
+    fn extremes_are_componentwise_over_the_first_start_and_every_step_end() {
+        // The first start holds the smallest third component; each other extreme is reached
+        // at a different step end.
+        let states = [
+            [1.0, -2.0, 0.25],
+            [3.0, -5.0, 0.5],
+            [-1.0, 4.0, 0.75],
+            [2.0, 0.0, 1.0],
+        ];
+        let mut extremes = Extremes::new();
+        for (i, pair) in states.windows(2).enumerate() {
+            let step = Step {
+                t_prev: i as f64,
+                y_prev: &pair[0],
+                t: (i + 1) as f64,
+                y: &pair[1],
+                dense: &NoInterpolant,
+            };
+            assert_eq!(extremes.on_step(&step), Control::Continue);
+        }
+        assert!(extremes.seen);
+        assert_eq!(bits(extremes.min), bits([-1.0, -5.0, 0.25]));
+        assert_eq!(bits(extremes.max), bits([3.0, 4.0, 1.0]));
     }
 }

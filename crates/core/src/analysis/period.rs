@@ -105,10 +105,24 @@ pub struct Periodicity {
     pub points: usize,
 }
 
+/// The largest coordinate difference `max_i |a_i - b_i|` of two finite points.
 fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+    // Four running maxima side by side (so the loop vectorises), then the largest of them:
+    // the maximum of finite values is the same in any order.
+    let (quads_a, quads_b) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail = quads_a
+        .remainder()
+        .iter()
+        .zip(quads_b.remainder())
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    let mut largest = [0.0_f64; 4];
+    for (x, y) in quads_a.zip(quads_b) {
+        for k in 0..4 {
+            let d = (x[k] - y[k]).abs();
+            largest[k] = if d > largest[k] { d } else { largest[k] };
+        }
+    }
+    largest.iter().fold(tail, |m, &d| m.max(d))
 }
 
 /// Detects the period of the section points `points` (see the module docs).
@@ -207,6 +221,31 @@ mod tests {
         assert!((p.tolerance - 1e-2).abs() < 1e-14);
         assert_eq!(p.period, Some(2));
         assert_eq!(p.distinct_points, 2);
+    }
+
+    #[test]
+    fn distance_is_the_largest_coordinate_difference_at_every_length() {
+        // Lengths below, at and past multiples of four, with the largest difference in every
+        // position (the four running maxima and the tail).
+        for len in 0..=11 {
+            for peak in 0..len.max(1) {
+                let a: Vec<f64> = (0..len).map(|i| (i as f64 * 0.37).sin()).collect();
+                let mut b: Vec<f64> = a.iter().map(|x| x + 1e-3).collect();
+                if peak < len {
+                    b[peak] -= 2.5;
+                }
+                let expected = if peak < len {
+                    (a[peak] - b[peak]).abs()
+                } else {
+                    0.0
+                };
+                assert_eq!(
+                    distance(&a, &b).to_bits(),
+                    expected.to_bits(),
+                    "{len} {peak}"
+                );
+            }
+        }
     }
 
     #[test]
