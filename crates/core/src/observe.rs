@@ -355,10 +355,10 @@ impl<X: State> Extremes<X> {
             self.seen = true;
             return;
         }
-        // The new extremes are computed from copies of the old ones, so that no slot is
-        // written with a value read from itself: the compiler would turn that into a masked
-        // store, which is slow on some processors, where this loop compiles to plain vector
-        // min, max and stores.
+        // The new extremes are computed from copies of the old ones. Written from its own
+        // old value, a slot compiles to a masked store for lane bundles (slow on AMD
+        // processors); from a copy, to plain vector compares and stores. Same bits either
+        // way.
         let (old_min, old_max) = (self.min, self.max);
         let (lo, hi, v) = (old_min.as_slice(), old_max.as_slice(), y.as_slice());
         for (i, (new_lo, new_hi)) in self
