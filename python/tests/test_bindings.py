@@ -6,6 +6,7 @@ import csv
 import json
 import math
 import os
+import signal
 import subprocess
 import threading
 import time
@@ -256,11 +257,19 @@ def test_the_gil_is_released_during_a_call():
 
 
 def test_ctrl_c_interrupts_a_long_sweep():
+    # Python's own Ctrl-C handler, also where this process was started with SIGINT ignored
+    # (a background job of a shell without job control): `interrupt_main` does nothing then.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, _thread.interrupt_main)
     started = time.time()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        rc.bifurcation(param="phase_fr", values=np.arange(0, 360, 0.5), mode="independent",
-                       periods=200, transient=300)
-    # 721 points take minutes; the interruption ends the call within a few points.
-    assert time.time() - started < 20
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            rc.bifurcation(param="phase_fr", values=np.arange(0, 360, 0.1), mode="independent",
+                           periods=200, transient=300)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    # 3,600 points take about 14 s on two cores; the interruption ends the call within a few
+    # lane groups.
+    assert time.time() - started < 5
