@@ -99,10 +99,22 @@ fn lanes_reproduce_each_vehicle_alone_whatever_the_width() {
             let halves: Vec<Outcome> = std::thread::scope(|s| {
                 let (a, b) = (vehicles.split_at(7), starts.split_at(7));
                 let first = s.spawn(|| {
-                    simulate_vehicles(a.0, &integrator, b.0, &window, LaneWidth::native())
+                    simulate_vehicles(
+                        a.0,
+                        &integrator,
+                        b.0,
+                        &window,
+                        LaneWidth::for_trajectories(),
+                    )
                 });
                 let second = s.spawn(|| {
-                    simulate_vehicles(a.1, &integrator, b.1, &window, LaneWidth::native())
+                    simulate_vehicles(
+                        a.1,
+                        &integrator,
+                        b.1,
+                        &window,
+                        LaneWidth::for_trajectories(),
+                    )
                 });
                 let mut all = first.join().unwrap();
                 all.extend(second.join().unwrap());

@@ -30,12 +30,23 @@ pub enum LaneWidth {
 }
 
 impl LaneWidth {
-    /// The width sweeps use: four lanes. Measured on a 2-core AVX-512 Xeon, eight lanes
-    /// (AVX-512) were no faster than four (AVX2), and one vehicle at a time was slowest; on
-    /// a 2-core AVX2 AMD EPYC, eight lanes (two 256-bit halves) took as long as four
-    /// (0.77 s, 121 points x 500 periods; 1.24 s against 1.17 s before the spring laws
-    /// were folded per corner).
-    pub fn native() -> LaneWidth {
+    /// The width sweeps simulate their points at: eight lanes where the processor has
+    /// 512-bit registers (AVX-512F), else four. Measured (121 points x 500 periods, 2
+    /// threads): on a 2-core AMD EPYC with AVX-512 (Zen 5), eight lanes took 0.28 s against
+    /// 0.39 s for four; on a 2-core AVX-512 Xeon eight were no faster than four; on an AVX2
+    /// AMD EPYC (Zen 3), eight lanes (two 256-bit halves) took as long as four.
+    pub fn for_trajectories() -> LaneWidth {
+        if ridechaos_core::isa::avx512f() {
+            LaneWidth::Eight
+        } else {
+            LaneWidth::Four
+        }
+    }
+
+    /// The width maximal exponents are computed at: four lanes (the tangent path uses
+    /// 256-bit registers at most; on the AVX-512 AMD EPYC above, 16 exponents of 1000
+    /// periods took 0.38 s in fours and 0.44 s in eights).
+    pub fn for_exponents() -> LaneWidth {
         LaneWidth::Four
     }
 
@@ -153,7 +164,7 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
         out
     }
 
-    #[inline]
+    #[inline(always)]
     fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
         self.with_road_inputs(t, |height, rate| {
             self.evaluate(height, rate, &y.0, &mut out.0)

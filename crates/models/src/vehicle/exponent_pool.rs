@@ -108,7 +108,7 @@ impl ExponentPool {
             request.t1,
             &starts,
             &request.settings,
-            LaneWidth::native(),
+            LaneWidth::for_exponents(),
         );
         guard.armed = false;
         let mut state = self.lock();
@@ -140,7 +140,7 @@ fn claim_group(
     state: &mut PoolState,
     id: u64,
 ) -> Vec<(u64, Box<(Vehicle, ExponentRequest<STATE_LEN>)>)> {
-    let lanes = LaneWidth::native().lanes();
+    let lanes = LaneWidth::for_exponents().lanes();
     let Some(Entry::Waiting(first)) = state.entries.insert(id, Entry::Computing) else {
         unreachable!("the entry was waiting");
     };

@@ -78,6 +78,8 @@ impl Road for SineRoad {
 pub struct RoadTable {
     /// Table entries per second (`stages / period`).
     rate: f64,
+    /// `1 / stages`, rounded.
+    inverse_len: f64,
     /// Inputs at `t = k period / stages`, `k = 0..stages`.
     inputs: Vec<WheelInputs>,
 }
@@ -95,6 +97,7 @@ impl RoadTable {
             .collect();
         Some(RoadTable {
             rate: stages as f64 / period,
+            inverse_len: 1.0 / stages as f64,
             inputs,
         })
     }
@@ -116,7 +119,17 @@ impl RoadTable {
         if (u - k).abs() > 1e-6 || u.abs() >= 2f64.powi(51) {
             return None;
         }
-        Some((k as i64).rem_euclid(self.inputs.len() as i64) as usize)
+        // `k` modulo the number of entries without an integer division: the nearest integer
+        // `q` to `k / len` (off by at most one), then `k - q len`, exact in doubles below 2^52.
+        let len = self.inputs.len() as f64;
+        let q = (k * self.inverse_len + SHIFT) - SHIFT;
+        let mut r = k - q * len;
+        if r < 0.0 {
+            r += len;
+        } else if r >= len {
+            r -= len;
+        }
+        Some(r as usize)
     }
 
     /// Every entry, in time order.
@@ -133,6 +146,40 @@ impl RoadTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grid_index_is_the_stage_number_modulo_the_table_length() {
+        // Against the integer remainder, for table lengths whose reciprocal rounds up or
+        // down, stages either side of every multiple, negative times and the largest stage
+        // numbers the grid accepts (beyond 2^51, none).
+        for stages in [1usize, 2, 3, 7, 200, 400, 999, 1 << 20] {
+            let table = RoadTable::new(&SineRoad::new(0.05, 2.5, 9.0, 35.0), stages).unwrap();
+            let len = stages as i64;
+            let mut ks: Vec<i64> = vec![0, 1, -1, (1 << 51) - 1, -(1 << 51) + 1];
+            for m in [1i64, 2, 1_000, 123_456_789, (1 << 51) / len - 1] {
+                for d in [-1, 0, 1] {
+                    ks.push(m * len + d);
+                    ks.push(-(m * len + d));
+                }
+            }
+            let mut checked = 0;
+            for &k in &ks {
+                let t = k as f64 / table.rate;
+                // Only times that land back on their stage (the grid's own test).
+                if (t * table.rate).to_bits() != (k as f64).to_bits() {
+                    continue;
+                }
+                let expect = (k.abs() < 1 << 51).then(|| k.rem_euclid(len) as usize);
+                assert_eq!(table.index(t), expect, "stage {k} of {stages}");
+                checked += 1;
+            }
+            assert!(
+                checked > ks.len() / 2,
+                "{checked} of {} stages checked",
+                ks.len()
+            );
+        }
+    }
 
     #[test]
     fn table_holds_the_direct_values_and_only_on_its_grid() {

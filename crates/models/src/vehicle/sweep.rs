@@ -315,7 +315,7 @@ impl VehicleTask {
                 &self.settings.integrator,
                 &starts,
                 &window,
-                LaneWidth::native(),
+                LaneWidth::for_trajectories(),
             );
             let ends: Vec<VehicleState> = trajectories.iter().map(end_state).collect();
             let outcomes = self.outcomes(&group, &window, trajectories);
@@ -365,7 +365,7 @@ impl VehicleTask {
             let group: Vec<&Vehicle> = needs[next..end].iter().map(|&i| &vehicles[i]).collect();
             let starts: Vec<VehicleState> = requests[next..end].iter().map(|r| r.start).collect();
             let (t1, settings) = (requests[next].t1, &requests[next].settings);
-            let measured = max_exponents(&group, t1, &starts, settings, LaneWidth::native());
+            let measured = max_exponents(&group, t1, &starts, settings, LaneWidth::for_exponents());
             for (&i, exponent) in needs[next..end].iter().zip(measured) {
                 exponents[i] = Some(exponent);
             }
@@ -401,7 +401,7 @@ impl VehicleTask {
     /// lanes: the lanes with `--lyapunov`, else one.
     fn exponent_lanes(&self) -> usize {
         if self.settings.lyapunov {
-            LaneWidth::native().lanes()
+            LaneWidth::for_exponents().lanes()
         } else {
             1
         }
@@ -413,7 +413,7 @@ impl VehicleTask {
         if self.tallies_contact() || self.settling.is_some() {
             1
         } else {
-            LaneWidth::native().lanes()
+            LaneWidth::for_trajectories().lanes()
         }
     }
 
