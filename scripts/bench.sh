@@ -27,12 +27,18 @@ best() {
   secs=; rss=0
   for _ in $(seq "$reps"); do
     rm -rf "$out/$name"
-    /usr/bin/time -f '%e %M' -o "$out/time" "$bin" "$@" --out "$out/$name" --json > /dev/null
-    read -r s m < "$out/time"
+    # Wall time from the clock (GNU time's %e has 10 ms steps, a quarter of one trajectory);
+    # GNU time for the peak RSS.
+    local start end
+    start=$(date +%s.%N)
+    /usr/bin/time -f '%M' -o "$out/time" "$bin" "$@" --out "$out/$name" --json > /dev/null
+    end=$(date +%s.%N)
+    s=$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')
+    read -r m < "$out/time"
     secs=$(awk -v a="$s" -v b="${secs:-1e9}" 'BEGIN { print (a < b) ? a : b }')
     rss=$(( m > rss ? m : rss ))
   done
-  printf '%-28s %8.2f s  %7d kB   ridechaos %s\n' "$name" "$secs" "$rss" "$*"
+  printf '%-28s %8.3f s  %7d kB   ridechaos %s\n' "$name" "$secs" "$rss" "$*"
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 
@@ -63,6 +69,13 @@ fig5=$secs
 if [ "${REPRODUCE:-0}" = 1 ]; then
   reps=1 best reproduce-all reproduce --figure all
 fi
+# One trajectory in the process, as the yardsticks time theirs: no process start, no
+# recording, no contact tally, no files (the library's `simulate`, tabulated road).
+cargo build --release --locked -q -p ridechaos-models --example lanes_speed
+traj_lib=$(target/release/examples/lanes_speed trajectory |
+  sed -nE 's/^trajectory 1000 T, table true: ([0-9.]+) s/\1/p')
+printf '%-28s %8.3f s             library simulate, best of 3 in one process\n' \
+  trajectory-1000T-library "$traj_lib"
 
 # The plain scalar bound of the sweep: every RHS at its measured throughput, on all cores.
 # The yardstick's throughput loop reads one output (dy[15]) at fixed body angles, so the
@@ -75,6 +88,8 @@ echo
 echo "ratios (numba or bound / ridechaos; > 1 means ridechaos is faster), target in brackets:"
 printf '  one trajectory 1000 T        %6s x numba %6s x plain scalar   [>= 3 x numba]\n' \
   "$(ratio "$(num trajectory_1000T_s)" "$traj")" "$(ratio "$scalar_traj" "$traj")"
+printf '    in the process (library)   %6s x numba %6s x plain scalar\n' \
+  "$(ratio "$(num trajectory_1000T_s)" "$traj_lib")" "$(ratio "$scalar_traj" "$traj_lib")"
 printf '  maximal exponent 300+1000 T  %6s x numba (two trajectories)      [>= 3]\n' \
   "$(ratio "$(num mle_300_1000T_s)" "$mle")"
 printf '  sweep 121 x 500 T            %6s x numba %6s x scalar bound (%.2f s)   [>= 5, > 1]\n' \

@@ -1,7 +1,8 @@
 //! Wall time of one 1000-period trajectory, of a 121-point phase sweep (500 periods) and of
 //! 16 points' maximal exponents (1000 periods, one thread) on this machine, one vehicle at a
 //! time and in lanes. `cargo run --release --example lanes_speed -p ridechaos-models`
-//! (argument `1`, `4` or `8`: that sweep width alone, once; `exponent`: the exponents alone).
+//! (argument `1`, `4` or `8`: that sweep width alone, once; `exponent`: the exponents alone;
+//! `trajectory`: the trajectories alone, best of 3, as `scripts/bench.sh` reads them).
 
 use std::time::Instant;
 
@@ -31,8 +32,9 @@ fn main() {
         samples_per_period: 0,
         max_step: f64::INFINITY,
     };
+    let trajectories_only = only.as_deref() == Some("trajectory");
     for tabulated in [false, true] {
-        if only.is_some() {
+        if only.is_some() && !trajectories_only {
             break;
         }
         let mut vehicle = Vehicle::new(&Params::default(), Seats::all()).unwrap();
@@ -43,6 +45,9 @@ fn main() {
             simulate(&vehicle, &integrator, [0.0; STATE_LEN], &long).unwrap();
         });
         println!("trajectory 1000 T, table {tabulated}: {s:.4} s");
+    }
+    if trajectories_only {
+        return;
     }
     let sweep = Window {
         transient_periods: 300,
