@@ -18,12 +18,15 @@ pub fn avx2() -> bool {
     false
 }
 
-/// Whether the processor has AVX-512F (512-bit registers) and wider instructions are allowed.
+/// Whether the processor has AVX-512F and AVX-512VL (512-bit registers, and 32 vector
+/// registers for 256-bit instructions too) and wider instructions are allowed.
 #[inline]
-pub fn avx512f() -> bool {
+pub fn avx512() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        !BASELINE_ONLY.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx512f")
+        !BASELINE_ONLY.load(Ordering::Relaxed)
+            && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
     }
     #[cfg(not(target_arch = "x86_64"))]
     false

@@ -98,10 +98,11 @@ pub enum Outcome {
 }
 
 /// Integrate `system` with `stepper` from its current time up to `t_end`, handing every
-/// accepted step to `observer`. The one integration loop of the project, compiled twice:
-/// for the baseline instruction set and, chosen at run time where the processor has it, for
-/// AVX2 (see [`crate::isa`]: the same bits). The stepper and the observers are inlined into
-/// it; a right-hand side that is not inlined keeps its own choice.
+/// accepted step to `observer`. The one integration loop of the project, compiled three
+/// times: for the baseline instruction set and, chosen at run time where the processor has
+/// them, for AVX2 and for AVX-512 (see [`crate::isa`]: the same bits). The stepper and the
+/// observers are inlined into it; a right-hand side that is not inlined keeps its own
+/// choice.
 #[inline(always)]
 pub fn integrate<S, St, O>(
     system: &S,
@@ -115,6 +116,11 @@ where
     O: Observer<S::State> + ?Sized,
 {
     #[cfg(target_arch = "x86_64")]
+    if crate::isa::avx512() {
+        // SAFETY: the processor has AVX-512F and AVX-512VL.
+        return unsafe { integrate_avx512(system, stepper, t_end, observer) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if crate::isa::avx2() {
         // SAFETY: the processor has AVX2.
         return unsafe { integrate_avx2(system, stepper, t_end, observer) };
@@ -126,6 +132,23 @@ where
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn integrate_avx2<S, St, O>(
+    system: &S,
+    stepper: &mut St,
+    t_end: f64,
+    observer: &mut O,
+) -> Result<Outcome, IntegrationError>
+where
+    S: System,
+    St: Stepper<S>,
+    O: Observer<S::State> + ?Sized,
+{
+    integration_loop(system, stepper, t_end, observer)
+}
+
+/// [`integration_loop`] compiled for AVX-512 (F and VL: 32 vector registers).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn integrate_avx512<S, St, O>(
     system: &S,
     stepper: &mut St,
     t_end: f64,

@@ -36,7 +36,7 @@ impl LaneWidth {
     /// 0.39 s for four; on a 2-core AVX-512 Xeon eight were no faster than four; on an AVX2
     /// AMD EPYC (Zen 3), eight lanes (two 256-bit halves) took as long as four.
     pub fn for_trajectories() -> LaneWidth {
-        if ridechaos_core::isa::avx512f() {
+        if ridechaos_core::isa::avx512() {
             LaneWidth::Eight
         } else {
             LaneWidth::Four
@@ -112,7 +112,7 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
             road_table,
             period,
             dim: first.dim(),
-            isa: Isa::detect_for(L),
+            isa: Isa::detect(),
         })
     }
 

@@ -22,11 +22,13 @@ pub(super) enum Isa {
 }
 
 impl Isa {
-    /// The widest set this processor has that is worth using for `doubles` doubles side by
-    /// side (the four corners of one vehicle, or four or eight vehicles): 512-bit registers
-    /// only for eight or more.
-    pub fn detect_for(doubles: usize) -> Isa {
-        if doubles >= 8 && isa::avx512f() {
+    /// The widest set this processor has: AVX-512 (F and VL) where it is there, else AVX2.
+    /// AVX-512 serves eight vehicles side by side with 512-bit registers, and four vehicles
+    /// or one vehicle's four corners with its 32 vector registers (fewer spills: one
+    /// trajectory of 1000 periods in 0.0275 s against 0.0285 s with AVX2, medians of 8
+    /// alternated runs, integration loop included, on a Zen 5 AMD EPYC).
+    pub fn detect() -> Isa {
+        if isa::avx512() {
             Isa::Avx512
         } else if isa::avx2() {
             Isa::Avx2
@@ -168,7 +170,7 @@ impl Isa {
     ) {
         #[cfg(target_arch = "x86_64")]
         {
-            // SAFETY: `detect_for` chose an instruction set the processor has.
+            // SAFETY: `detect` chose an instruction set the processor has.
             match self {
                 Isa::Avx512 => unsafe {
                     return tangent_avx512(c, height, rate, y, v, f_out, jv_out);
@@ -184,7 +186,7 @@ impl Isa {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl")]
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 unsafe fn tangent_avx512<T: Lane>(
@@ -216,7 +218,7 @@ unsafe fn tangent_avx2<T: Lane>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl")]
 #[inline(never)]
 unsafe fn derivative_avx512<T: Lane>(
     c: &Coefficients<T>,
@@ -326,7 +328,7 @@ mod tests {
                                 jv.iter().map(|o| o.map(f64::to_bits)).collect();
                             (f.map(f64::to_bits), g.map(f64::to_bits), factors, tyres, jv)
                         };
-                        let (baseline, detected) = (run(Isa::Baseline), run(Isa::detect_for(4)));
+                        let (baseline, detected) = (run(Isa::Baseline), run(Isa::detect()));
                         assert_eq!(baseline.4, detected.4, "{seats}: J v");
                         assert_eq!(baseline.0, detected.0, "{seats}: f");
                         assert_eq!(baseline.1, detected.1, "{seats}: f of the linearisation");

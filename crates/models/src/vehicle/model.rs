@@ -286,7 +286,7 @@ impl<R: Road> FullVehicle<R> {
             tyre_contact: TyreContact::Bilateral,
             coefficients,
             road_table: None,
-            isa: Isa::detect_for(4),
+            isa: Isa::detect(),
         })
     }
 
