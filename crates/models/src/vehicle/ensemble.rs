@@ -30,11 +30,12 @@ pub enum LaneWidth {
 }
 
 impl LaneWidth {
-    /// The width sweeps simulate their points at: eight lanes where the processor has
-    /// 512-bit registers (AVX-512F), else four. Measured (121 points x 500 periods, 2
-    /// threads): on a 2-core AMD EPYC with AVX-512 (Zen 5), eight lanes took 0.28 s against
-    /// 0.39 s for four; on a 2-core AVX-512 Xeon eight were no faster than four; on an AVX2
-    /// AMD EPYC (Zen 3), eight lanes (two 256-bit halves) took as long as four.
+    /// The width sweeps simulate their points at: eight lanes where AVX-512 is used
+    /// ([`ridechaos_core::isa::avx512`]: AMD processors that have it), else four. Measured
+    /// (121 points x 500 periods, 2 threads): on a 2-core AMD EPYC with AVX-512 (Zen 5),
+    /// eight lanes took 0.28 s against 0.39 s for four; on a 2-core AVX-512 Xeon eight were
+    /// no faster than four; on an AVX2 AMD EPYC (Zen 3), eight lanes (two 256-bit halves)
+    /// took as long as four.
     pub fn for_trajectories() -> LaneWidth {
         if ridechaos_core::isa::avx512() {
             LaneWidth::Eight

@@ -22,7 +22,8 @@ pub(super) enum Isa {
 }
 
 impl Isa {
-    /// The widest set this processor has: AVX-512 (F and VL) where it is there, else AVX2.
+    /// The widest set in use on this processor: AVX-512 (F and VL) where
+    /// [`isa::avx512`] allows it (AMD processors that have it), else AVX2.
     /// AVX-512 serves eight vehicles side by side with 512-bit registers, and four vehicles
     /// or one vehicle's four corners with its 32 vector registers (fewer spills: one
     /// trajectory of 1000 periods in 0.0275 s against 0.0285 s with AVX2, medians of 8
