@@ -128,39 +128,38 @@ where
     integration_loop(system, stepper, t_end, observer)
 }
 
-/// [`integration_loop`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn integrate_avx2<S, St, O>(
-    system: &S,
-    stepper: &mut St,
-    t_end: f64,
-    observer: &mut O,
-) -> Result<Outcome, IntegrationError>
-where
-    S: System,
-    St: Stepper<S>,
-    O: Observer<S::State> + ?Sized,
-{
-    integration_loop(system, stepper, t_end, observer)
+/// [`integration_loop`] compiled for the instruction sets `$features`, as `$name`.
+macro_rules! integration_loop_for {
+    ($(#[$doc:meta])* $name:ident, $features:literal) => {
+        $(#[$doc])*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        unsafe fn $name<S, St, O>(
+            system: &S,
+            stepper: &mut St,
+            t_end: f64,
+            observer: &mut O,
+        ) -> Result<Outcome, IntegrationError>
+        where
+            S: System,
+            St: Stepper<S>,
+            O: Observer<S::State> + ?Sized,
+        {
+            integration_loop(system, stepper, t_end, observer)
+        }
+    };
 }
 
-/// [`integration_loop`] compiled for AVX-512 (F and VL: 32 vector registers).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
-unsafe fn integrate_avx512<S, St, O>(
-    system: &S,
-    stepper: &mut St,
-    t_end: f64,
-    observer: &mut O,
-) -> Result<Outcome, IntegrationError>
-where
-    S: System,
-    St: Stepper<S>,
-    O: Observer<S::State> + ?Sized,
-{
-    integration_loop(system, stepper, t_end, observer)
-}
+integration_loop_for!(
+    /// [`integration_loop`] compiled for AVX2.
+    integrate_avx2,
+    "avx2"
+);
+integration_loop_for!(
+    /// [`integration_loop`] compiled for AVX-512 (F and VL: 32 vector registers).
+    integrate_avx512,
+    "avx512f,avx512vl"
+);
 
 /// The body of [`integrate`].
 #[inline(always)]
