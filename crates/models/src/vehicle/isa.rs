@@ -124,17 +124,28 @@ impl Isa {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-unsafe fn jvps_avx2(
-    c: &Coefficients<f64>,
-    f: &Factors,
-    vs: &[VehicleState],
-    out: &mut [VehicleState],
-) {
-    jvps_into(c, f, vs, out)
+/// Copies of one function compiled for other instruction sets: for each `name: "features"`,
+/// an `unsafe fn name` with the signature and body in braces, compiled with those target
+/// features and never inlined (the callers above choose one at run time). A caller must make
+/// sure the processor has the features.
+macro_rules! compiled_for {
+    ([$($name:ident: $features:literal),+ $(,)?] $function:tt) => {
+        $(compiled_for!(@one $name, $features, $function);)+
+    };
+    (@one $name:ident, $features:literal, { $(#[$attr:meta])* fn $($signature:tt)* }) => {
+        $(#[$attr])*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        #[inline(never)]
+        unsafe fn $name $($signature)*
+    };
 }
+
+compiled_for!([jvps_avx2: "avx2"] {
+    fn (c: &Coefficients<f64>, f: &Factors, vs: &[VehicleState], out: &mut [VehicleState]) {
+        jvps_into(c, f, vs, out)
+    }
+});
 
 /// `f(y)` into `f_out` and `J v` into `jv_out` from one linearisation (lanes of
 /// vehicles, for the tangent dynamics in lanes); the bits of
@@ -186,89 +197,51 @@ impl Isa {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn tangent_avx512<T: Lane>(
-    c: &Coefficients<T>,
-    height: &[T; 4],
-    rate: &[T; 4],
-    y: &[T; STATE_LEN],
-    v: &[T; STATE_LEN],
-    f_out: &mut [T; STATE_LEN],
-    jv_out: &mut [T; STATE_LEN],
-) {
-    tangent_into(c, height, rate, y, v, f_out, jv_out)
-}
+compiled_for!([tangent_avx512: "avx512f,avx512vl", tangent_avx2: "avx2"] {
+    #[allow(clippy::too_many_arguments)]
+    fn <T: Lane>(
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        v: &[T; STATE_LEN],
+        f_out: &mut [T; STATE_LEN],
+        jv_out: &mut [T; STATE_LEN],
+    ) {
+        tangent_into(c, height, rate, y, v, f_out, jv_out)
+    }
+});
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn tangent_avx2<T: Lane>(
-    c: &Coefficients<T>,
-    height: &[T; 4],
-    rate: &[T; 4],
-    y: &[T; STATE_LEN],
-    v: &[T; STATE_LEN],
-    f_out: &mut [T; STATE_LEN],
-    jv_out: &mut [T; STATE_LEN],
-) {
-    tangent_into(c, height, rate, y, v, f_out, jv_out)
-}
+compiled_for!([derivative_avx512: "avx512f,avx512vl", derivative_avx2: "avx2"] {
+    fn <T: Lane>(
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+    ) {
+        c.derivative_into(height, rate, y, out)
+    }
+});
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
-#[inline(never)]
-unsafe fn derivative_avx512<T: Lane>(
-    c: &Coefficients<T>,
-    height: &[T; 4],
-    rate: &[T; 4],
-    y: &[T; STATE_LEN],
-    out: &mut [T; STATE_LEN],
-) {
-    c.derivative_into(height, rate, y, out)
-}
+compiled_for!([tyre_forces_avx2: "avx2"] {
+    fn <T: Lane>(c: &Coefficients<T>, height: &[T; 4], rate: &[T; 4], y: &[T; STATE_LEN]) -> [T; 4] {
+        c.tyre_forces(height, rate, y)
+    }
+});
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-unsafe fn derivative_avx2<T: Lane>(
-    c: &Coefficients<T>,
-    height: &[T; 4],
-    rate: &[T; 4],
-    y: &[T; STATE_LEN],
-    out: &mut [T; STATE_LEN],
-) {
-    c.derivative_into(height, rate, y, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-unsafe fn tyre_forces_avx2<T: Lane>(
-    c: &Coefficients<T>,
-    height: &[T; 4],
-    rate: &[T; 4],
-    y: &[T; STATE_LEN],
-) -> [T; 4] {
-    c.tyre_forces(height, rate, y)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-unsafe fn linearize_avx2<T: Lane>(
-    c: &Coefficients<T>,
-    height: &[T; 4],
-    rate: &[T; 4],
-    y: &[T; STATE_LEN],
-    out: &mut [T; STATE_LEN],
-    factors: &mut Factors<T>,
-) {
-    c.linearize_into(height, rate, y, out, factors)
-}
+compiled_for!([linearize_avx2: "avx2"] {
+    fn <T: Lane>(
+        c: &Coefficients<T>,
+        height: &[T; 4],
+        rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+        factors: &mut Factors<T>,
+    ) {
+        c.linearize_into(height, rate, y, out, factors)
+    }
+});
 
 #[cfg(test)]
 mod tests {
