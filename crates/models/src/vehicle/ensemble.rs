@@ -10,7 +10,7 @@ use ridechaos_core::analysis::lyapunov::{
 };
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::lanes::{Bundle, Lane, Pack, TangentLanes};
-use ridechaos_core::simulation::{simulate_from, simulate_lanes, time_scale, Trajectory, Window};
+use ridechaos_core::simulation::{simulate_from, simulate_lanes, Trajectory, Window};
 use ridechaos_core::{IntegrationError, State, System};
 
 use super::equations::Coefficients;
@@ -80,11 +80,7 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
     pub fn new(vehicles: &[&'a FullVehicle<R>]) -> Option<Self> {
         let first = vehicles.first()?;
         let period = first.forcing_period();
-        let shares = |v: &&FullVehicle<R>| {
-            v.coefficients().lanes_with(first.coefficients())
-                && v.forcing_period().map(f64::to_bits) == period.map(f64::to_bits)
-        };
-        if vehicles.len() > L || !vehicles.iter().all(shares) {
+        if vehicles.len() > L || !vehicles.iter().all(|v| share_lanes(first, v)) {
             return None;
         }
         let coefficients: Vec<&Coefficients<f64>> =
@@ -268,10 +264,12 @@ fn lane_group_len<R: Road, V: Borrow<FullVehicle<R>>>(vehicles: &[V], lanes: usi
     end
 }
 
-/// Whether `a` and `b` can share lanes: the same forcing period (time scale), seats and
-/// spring laws.
+/// Whether `a` and `b` can share lanes: the same forcing period, to the bit, or none for
+/// both (hence the same time scale and step), the same seats and spring laws. What
+/// [`VehicleEnsemble::new`] requires, so that every group [`lane_group_len`] forms has an
+/// ensemble.
 pub(super) fn share_lanes<R: Road>(a: &FullVehicle<R>, b: &FullVehicle<R>) -> bool {
-    time_scale(a).to_bits() == time_scale(b).to_bits()
+    a.forcing_period().map(f64::to_bits) == b.forcing_period().map(f64::to_bits)
         && a.coefficients().lanes_with(b.coefficients())
 }
 
@@ -331,4 +329,72 @@ fn in_lanes<R: Road, const L: usize>(
     let ensemble = VehicleEnsemble::<R, L>::new(group).expect("vehicles that share lanes");
     let y0 = Bundle::from_lanes(starts);
     simulate_lanes(&ensemble, integrator, 0.0, y0, window, group.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::road::WheelInputs;
+    use crate::vehicle::{Params, Seats};
+    use ridechaos_core::integrate::Integrator;
+
+    /// A flat road that calls itself periodic with `period` (s), or aperiodic.
+    struct Flat(Option<f64>);
+
+    impl Road for Flat {
+        fn inputs(&self, _t: f64) -> WheelInputs {
+            WheelInputs {
+                height: [0.0; 4],
+                rate: [0.0; 4],
+            }
+        }
+        fn period(&self) -> Option<f64> {
+            self.0
+        }
+    }
+
+    /// An aperiodic road and a road of period 1 s have the same time scale (1 s) but not
+    /// the same forcing period: they do not share lanes, so a sweep over both integrates
+    /// them apart (before, the sweep grouped them and found no ensemble for the group).
+    #[test]
+    fn roads_with_the_same_time_scale_but_not_the_same_period_do_not_share_lanes() {
+        let vehicle = |period| {
+            FullVehicle::with_road(
+                &Params::default(),
+                Seats::parse("a").unwrap(),
+                Flat(period),
+                true,
+            )
+            .unwrap()
+        };
+        let vehicles = [vehicle(None), vehicle(Some(1.0)), vehicle(None)];
+        assert!(!share_lanes(&vehicles[0], &vehicles[1]));
+        assert!(share_lanes(&vehicles[0], &vehicles[2]));
+        assert!(VehicleEnsemble::<_, 4>::new(&[&vehicles[0], &vehicles[1]]).is_none());
+        assert!(VehicleEnsemble::<_, 4>::new(&[&vehicles[0], &vehicles[2]]).is_some());
+        assert_eq!(lane_group_len(&vehicles, 4), 1);
+
+        let integrator = Integrator::Rk4 {
+            steps_per_period: 50,
+        };
+        let mut start = [0.0; STATE_LEN];
+        start[vehicles[0].dim() / 2 + 1] = 0.1;
+        let starts = [start; 3];
+        let window = Window {
+            transient_periods: 1,
+            kept_periods: 2,
+            samples_per_period: 5,
+            max_step: f64::INFINITY,
+        };
+        let in_lanes = simulate_vehicles(&vehicles, &integrator, &starts, &window, LaneWidth::Four);
+        for ((v, y0), lane) in vehicles.iter().zip(&starts).zip(&in_lanes) {
+            let alone = simulate_from(v, &integrator, 0.0, *y0, &window).unwrap();
+            let lane = lane.as_ref().unwrap();
+            let bits = |states: &[VehicleState]| -> Vec<u64> {
+                states.iter().flatten().map(|x| x.to_bits()).collect()
+            };
+            assert_eq!(bits(&lane.states), bits(&alone.states));
+            assert_eq!(bits(&lane.section), bits(&alone.section));
+        }
+    }
 }
