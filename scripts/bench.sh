@@ -4,7 +4,8 @@
 # Usage: scripts/bench.sh [OUT_DIR]
 #   PEER=path/to/peer (default ../shared/peer)   REPRODUCE=1 also times `reproduce --figure all`
 #   CRITERION=1 also runs `cargo bench -p ridechaos-models --bench vehicle`
-# The machine may be shared: each ridechaos study is the best of REPS runs (default 3).
+# The machine may be shared: each ridechaos study is the best of REPS runs (default 3), and
+# the yardsticks run before and after them, the better of the two runs counting.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-$(mktemp -d)}
@@ -42,13 +43,10 @@ best() {
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 
+# The yardsticks run twice, before and after ridechaos's studies; each of their figures is
+# the better of the two runs.
 peer_out=$("$peer/run.sh" 2>&1)
 echo "$peer_out" | sed 's/^/peer | /'
-numba=$(echo "$peer_out" | grep '^{')
-num() { echo "$numba" | sed -E "s/.*\"$1\": ([0-9.e+-]+).*/\1/"; }
-rhs_ns=$(echo "$peer_out" | sed -nE 's/^rhs: ([0-9.]+) ns\/eval.*/\1/p')
-scalar_traj=$(echo "$peer_out" | sed -nE 's/^rk4 1000 T x 200 steps: median ([0-9.]+) s.*/\1/p')
-rk4_ns=$(echo "$peer_out" | sed -nE 's/^rk4 1000 T x 200 steps: .*\(([0-9.]+) ns\/RHS\).*/\1/p')
 
 best trajectory-1000T simulate --transient 0 --periods 1000 --samples-per-period 1 --no-figure
 traj=$secs
@@ -76,6 +74,21 @@ traj_lib=$(target/release/examples/lanes_speed trajectory |
   sed -nE 's/^trajectory 1000 T, table true: ([0-9.]+) s/\1/p')
 printf '%-28s %8.3f s             library simulate, best of 3 in one process\n' \
   trajectory-1000T-library "$traj_lib"
+
+peer_after=$("$peer/run.sh" 2>&1)
+echo "$peer_after" | sed 's/^/peer again | /'
+# The smaller of a figure's two values (`peer_value SED_SCRIPT` on both outputs).
+peer_value() {
+  { echo "$peer_out"; echo "$peer_after"; } | sed -nE "$1" |
+    awk 'NR == 1 || $1 < m { m = $1 } END { print m }'
+}
+num() { peer_value "s/^\{.*\"$1\": ([0-9.e+-]+).*/\1/p"; }
+rhs_ns=$(peer_value 's/^rhs: ([0-9.]+) ns\/eval.*/\1/p')
+scalar_traj=$(peer_value 's/^rk4 1000 T x 200 steps: median ([0-9.]+) s.*/\1/p')
+rk4_ns=$(peer_value 's/^rk4 1000 T x 200 steps: .*\(([0-9.]+) ns\/RHS\).*/\1/p')
+printf '\nyardsticks, the better of two runs: numba trajectory %.4f s, exponent %.3f s, sweep %.2f s;' \
+  "$(num trajectory_1000T_s)" "$(num mle_300_1000T_s)" "$(num sweep_121x500T_s)"
+printf ' plain scalar trajectory %.4f s, RHS %.1f ns\n' "$scalar_traj" "$rhs_ns"
 
 # The plain scalar bound of the sweep: every RHS at its measured throughput, on all cores.
 # The yardstick's throughput loop reads one output (dy[15]) at fixed body angles, so the
