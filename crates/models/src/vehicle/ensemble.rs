@@ -334,24 +334,8 @@ fn in_lanes<R: Road, const L: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vehicle::road::WheelInputs;
+    use crate::vehicle::road::FlatRoad;
     use crate::vehicle::{Params, Seats};
-    use ridechaos_core::integrate::Integrator;
-
-    /// A flat road that calls itself periodic with `period` (s), or aperiodic.
-    struct Flat(Option<f64>);
-
-    impl Road for Flat {
-        fn inputs(&self, _t: f64) -> WheelInputs {
-            WheelInputs {
-                height: [0.0; 4],
-                rate: [0.0; 4],
-            }
-        }
-        fn period(&self) -> Option<f64> {
-            self.0
-        }
-    }
 
     /// An aperiodic road and a road of period 1 s have the same time scale (1 s) but not
     /// the same forcing period: they do not share lanes, so a sweep over both integrates
@@ -362,7 +346,7 @@ mod tests {
             FullVehicle::with_road(
                 &Params::default(),
                 Seats::parse("a").unwrap(),
-                Flat(period),
+                FlatRoad(period),
                 true,
             )
             .unwrap()

@@ -143,6 +143,24 @@ impl RoadTable {
     }
 }
 
+/// A flat road (for tests) that calls itself periodic with the given period (s), or
+/// aperiodic.
+#[cfg(test)]
+pub(crate) struct FlatRoad(pub Option<f64>);
+
+#[cfg(test)]
+impl Road for FlatRoad {
+    fn inputs(&self, _t: f64) -> WheelInputs {
+        WheelInputs {
+            height: [0.0; 4],
+            rate: [0.0; 4],
+        }
+    }
+    fn period(&self) -> Option<f64> {
+        self.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -201,19 +219,7 @@ mod tests {
         }
         assert!(table.inputs(0.3 * dt).is_none());
         assert!(table.inputs(1e6 + 0.5 * dt).is_none());
-        struct Flat;
-        impl Road for Flat {
-            fn inputs(&self, _: f64) -> WheelInputs {
-                WheelInputs {
-                    height: [0.0; 4],
-                    rate: [0.0; 4],
-                }
-            }
-            fn period(&self) -> Option<f64> {
-                None
-            }
-        }
-        assert!(RoadTable::new(&Flat, 400).is_none());
+        assert!(RoadTable::new(&FlatRoad(None), 400).is_none());
     }
 
     #[test]
