@@ -20,6 +20,17 @@ pub trait System: Sync {
         *out = self.rhs(t, y);
     }
 
+    /// The groups of state components (ranges of indices, in order, covering the state)
+    /// that the right-hand side reads and writes together, for example a model's four
+    /// wheels as one vector; empty (the default) for the whole state as one group. A
+    /// fixed-step integrator (RK4) forms its stages group by group, so that each of the
+    /// right-hand side's vector loads finds its value in one store (a load spanning several
+    /// stores waits for them to reach the cache). Only the speed depends on it: every
+    /// component is computed by the same operations either way.
+    fn state_groups(&self) -> &[(usize, usize)] {
+        &[]
+    }
+
     /// Number of active components (a model may store fewer than the state's capacity).
     fn dim(&self) -> usize {
         Self::State::zero().as_slice().len()

@@ -2,7 +2,9 @@
 //! (`valgrind --tool=callgrind`) and profiles: `rhs_loop MODE [CALLS]` with MODE one of
 //! `rhs` (one vehicle), `jvp` (f and one Jacobian-vector product), `tangent` (f and 22
 //! Jacobian-vector products, as the variational system of the spectrum and of Newton's
-//! monodromy evaluates them), `lanes4`, `lanes8` (vehicles in lanes, per call), `rk4`.
+//! monodromy evaluates them), `lanes4`, `lanes8` (vehicles in lanes, per call), `rk4`,
+//! `euler` (each call's output feeds the next state: the latency of one evaluation) and
+//! `indep` (four independent states in turn: its throughput).
 //! The road is tabulated and every call is at one of its stage times, as in RK4 sweeps.
 use ridechaos_core::lanes::Bundle;
 use ridechaos_core::{Linearized, System};
@@ -29,6 +31,29 @@ fn main() {
             let h = 1.0 / (3.2 * 200.0);
             let mut rk4 = Rk4::new(0.0, [0.0; STATE_LEN], h);
             integrate(&v, &mut rk4, n as f64 * h, &mut ()).unwrap();
+        }
+        "euler" => {
+            let mut f = [0.0; STATE_LEN];
+            for i in 0..n {
+                v.rhs_into(stage_time(i), &y, &mut f);
+                for (y, f) in y.iter_mut().zip(&f) {
+                    *y += 1e-9 * f;
+                }
+            }
+            acc = y[4];
+        }
+        "indep" => {
+            let mut ys = [y; 4];
+            let mut fs = [[0.0; STATE_LEN]; 4];
+            for i in 0..n / 4 {
+                for (y, f) in ys.iter().zip(&mut fs) {
+                    v.rhs_into(stage_time(i), y, f);
+                }
+                for (j, y) in ys.iter_mut().enumerate() {
+                    y[3] += 1e-12 * fs[(j + 1) % 4][3];
+                }
+            }
+            acc = ys[0][4];
         }
         "lanes4" => acc = lanes::<4>(&v, &y, n, stage_time),
         "lanes8" => acc = lanes::<8>(&v, &y, n, stage_time),

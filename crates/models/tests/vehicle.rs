@@ -1,6 +1,6 @@
 //! Checks of the full-vehicle model against its specification.
 
-use ridechaos_core::integrate::{integrate, Rk4};
+use ridechaos_core::integrate::{integrate, Rk4, Stepper};
 use ridechaos_core::observe::Recorder;
 use ridechaos_core::{Linearized, System};
 use ridechaos_models::vehicle::{Params, Seats, Vehicle, VehicleState, STATE_LEN};
@@ -565,4 +565,49 @@ fn tyre_loads_follow_the_specified_tyre_law() {
         pulling > 20 && airborne > 10,
         "{pulling} pulling, {airborne} airborne"
     );
+}
+
+/// The bits of the state after 20 periods of RK4 (200 steps a period) from rest.
+fn rk4_bits<S: System<State = VehicleState>>(system: &S, period: f64) -> [u64; STATE_LEN] {
+    let mut rk4 = Rk4::new(0.0, [0.0; STATE_LEN], period / 200.0);
+    integrate(system, &mut rk4, 20.0 * period, &mut ()).unwrap();
+    Stepper::<S>::y(&rk4).map(f64::to_bits)
+}
+
+/// The vehicle seen without its state groups: RK4 forms its stages over the whole state.
+struct Ungrouped<'a>(&'a Vehicle);
+
+impl System for Ungrouped<'_> {
+    type State = VehicleState;
+    fn rhs(&self, t: f64, y: &VehicleState) -> VehicleState {
+        self.0.rhs(t, y)
+    }
+    fn rhs_into(&self, t: f64, y: &VehicleState, out: &mut VehicleState) {
+        self.0.rhs_into(t, y, out)
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        self.0.forcing_period()
+    }
+}
+
+#[test]
+fn state_groups_tile_the_state_and_keep_the_bits_of_rk4() {
+    for seats in all_seat_sets() {
+        let mut vehicle = Vehicle::new(&Params::default(), seats).unwrap();
+        vehicle.tabulate_road(200);
+        let groups = vehicle.state_groups();
+        // In order, without gaps or overlaps, from 0 to the end of the state; the wheels
+        // (four displacements, four velocities) are groups of their own.
+        assert_eq!(groups.first().map(|g| g.0), Some(0));
+        assert_eq!(groups.last().map(|g| g.1), Some(STATE_LEN));
+        assert!(groups.windows(2).all(|w| w[0].1 == w[1].0));
+        assert!(groups.iter().all(|g| g.0 <= g.1));
+        assert!(groups.iter().filter(|g| g.1 - g.0 == 4).count() >= 2);
+        let period = vehicle.forcing_period().unwrap();
+        let grouped = rk4_bits(&vehicle, period);
+        let whole = rk4_bits(&Ungrouped(&vehicle), period);
+        assert_eq!(grouped, whole, "seats {seats:?}");
+        // The integration moved the state (not a comparison of two zero states).
+        assert!(grouped.iter().any(|&b| b != 0));
+    }
 }

@@ -86,11 +86,13 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         let (y, k1) = (&self.y[now], &self.f[now]);
         let [k2, k3, k4] = &mut self.stages;
         let probe = &mut self.probe;
-        y.add_scaled_into(0.5 * h, k1, probe);
+        let groups = system.state_groups();
+        // Stages `y + a k`, formed in the groups the right-hand side reads.
+        y.add_scaled_in_groups(0.5 * h, k1, probe, groups);
         system.rhs_into(t + 0.5 * h, probe, k2);
-        y.add_scaled_into(0.5 * h, k2, probe);
+        y.add_scaled_in_groups(0.5 * h, k2, probe, groups);
         system.rhs_into(t + 0.5 * h, probe, k3);
-        y.add_scaled_into(h, k3, probe);
+        y.add_scaled_in_groups(h, k3, probe, groups);
         system.rhs_into(t + h, probe, k4);
         let c = h / 6.0;
         let [y0, y1] = &mut self.y;
@@ -102,8 +104,9 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
             k3.as_slice(),
             k4.as_slice(),
         );
-        for (i, yn) in y_new.as_mut_slice().iter_mut().enumerate() {
-            *yn = y[i] + c * (a[i] + 2.0 * (b[i] + c3[i]) + d[i]);
+        let slopes = a.iter().zip(b).zip(c3.iter().zip(d));
+        for ((yn, y), ((a, b), (c3, d))) in y_new.as_mut_slice().iter_mut().zip(y).zip(slopes) {
+            *yn = y + c * (a + 2.0 * (b + c3) + d);
         }
         let t_new = if full {
             self.n += 1;

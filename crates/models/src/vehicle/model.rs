@@ -173,6 +173,9 @@ pub struct FullVehicle<R: Road = SineRoad> {
     road_table: Option<RoadTable>,
     /// The instruction set of the right-hand side (the four corners side by side).
     isa: Isa,
+    /// Seat, body and wheel displacements, then velocities, then the unused tail: the
+    /// groups the right-hand side reads and writes ([`System::state_groups`]).
+    state_groups: [(usize, usize); 7],
 }
 
 /// The paper's model: the full vehicle on the sinusoidal road.
@@ -287,6 +290,7 @@ impl<R: Road> FullVehicle<R> {
             coefficients,
             road_table: None,
             isa: Isa::detect(),
+            state_groups: state_groups(seats.dof()),
         })
     }
 
@@ -573,6 +577,21 @@ impl<R: Road> FullVehicle<R> {
     }
 }
 
+/// [`FullVehicle`]'s state groups for `dof` degrees of freedom (`dof - 7` seats).
+fn state_groups(dof: usize) -> [(usize, usize); 7] {
+    let seats = dof - 7;
+    let (body, wheels) = (seats, seats + 3);
+    [
+        (0, body),
+        (body, wheels),
+        (wheels, dof),
+        (dof, dof + body),
+        (dof + body, dof + wheels),
+        (dof + wheels, 2 * dof),
+        (2 * dof, STATE_LEN),
+    ]
+}
+
 /// The constants of the real right-hand side.
 fn coefficients(
     params: &Params,
@@ -630,6 +649,10 @@ impl<R: Road> System for FullVehicle<R> {
         let road = self.road_inputs(t);
         self.isa
             .derivative_into(&self.coefficients, &road.height, &road.rate, y, out)
+    }
+
+    fn state_groups(&self) -> &[(usize, usize)] {
+        &self.state_groups
     }
 
     fn dim(&self) -> usize {
