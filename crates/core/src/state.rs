@@ -77,14 +77,10 @@ impl<const N: usize> State for [f64; N] {
         std::array::from_fn(|i| self[i] + a * x[i])
     }
     #[inline(always)]
-    fn add_scaled_into(&self, a: f64, x: &Self, out: &mut Self) {
-        // Constant length: the loop vectorises without bounds checks or a scalar tail.
-        for i in 0..N {
-            out[i] = self[i] + a * x[i];
-        }
-    }
-    #[inline(always)]
     fn add_scaled_in_groups(&self, a: f64, x: &Self, out: &mut Self, groups: &[(usize, usize)]) {
+        // Indices bounded by the constant length: no bounds checks, and a group of four is
+        // one vector operation (the slices of the default, even checked once per group,
+        // measured 3 % slower on one vehicle trajectory).
         if groups.is_empty() {
             return self.add_scaled_into(a, x, out);
         }
