@@ -34,17 +34,26 @@ use crate::error::{IoError, Result};
 /// assert_eq!(format_f64(f64::NEG_INFINITY), "-inf");
 /// ```
 pub fn format_f64(x: f64) -> String {
+    let mut text = String::new();
+    push_f64(&mut text, x);
+    text
+}
+
+/// Appends [`format_f64`]`(x)` to `line` (no allocation of its own).
+fn push_f64(line: &mut String, x: f64) {
+    use std::fmt::Write as _;
     if x.is_nan() {
-        return "nan".to_string();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "inf" } else { "-inf" }.to_string();
-    }
-    let a = x.abs();
-    if a == 0.0 || (1e-5..1e16).contains(&a) {
-        format!("{x}")
+        line.push_str("nan");
+    } else if x.is_infinite() {
+        line.push_str(if x > 0.0 { "inf" } else { "-inf" });
     } else {
-        format!("{x:e}")
+        let a = x.abs();
+        // Writing into a `String` cannot fail.
+        let _ = if a == 0.0 || (1e-5..1e16).contains(&a) {
+            write!(line, "{x}")
+        } else {
+            write!(line, "{x:e}")
+        };
     }
 }
 
@@ -224,20 +233,26 @@ impl CsvWriter {
         })
     }
 
-    fn format_row(&mut self, cells: &[Cell<'_>]) -> Result<()> {
-        if cells.len() != self.columns {
+    /// An error unless a row of `found` cells fits the header.
+    fn check_width(&self, found: usize) -> Result<()> {
+        if found != self.columns {
             return Err(IoError::RowWidth {
                 path: self.path.clone(),
                 expected: self.columns,
-                found: cells.len(),
+                found,
             });
         }
+        Ok(())
+    }
+
+    fn format_row(&mut self, cells: &[Cell<'_>]) -> Result<()> {
+        self.check_width(cells.len())?;
         for (i, cell) in cells.iter().enumerate() {
             if i > 0 {
                 self.line.push(',');
             }
             match *cell {
-                Cell::Num(x) => self.line.push_str(&format_f64(x)),
+                Cell::Num(x) => push_f64(&mut self.line, x),
                 Cell::Text(s) => push_text(&mut self.line, s),
             }
         }
@@ -266,8 +281,16 @@ impl CsvWriter {
 
     /// Writes one row of numbers.
     pub fn write_numbers(&mut self, values: &[f64]) -> Result<()> {
-        let cells: Vec<Cell<'_>> = values.iter().map(|&x| Cell::Num(x)).collect();
-        self.write_row(&cells)
+        self.check_width(values.len())?;
+        self.line.clear();
+        for (i, &x) in values.iter().enumerate() {
+            if i > 0 {
+                self.line.push(',');
+            }
+            push_f64(&mut self.line, x);
+        }
+        self.line.push('\n');
+        self.emit()
     }
 
     /// Writes several rows as one batch (in append mode: one write and one flush, so a killed

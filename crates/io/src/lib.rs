@@ -46,7 +46,8 @@
 //! - Numbers in CSV: shortest round-trip digits ([`format_f64`]); NaN is `nan`, infinities
 //!   `inf` and `-inf`; lines end with `\n`; text cells quoted per RFC 4180 when needed.
 //! - `.npy`: version 1.0, `<f8`, C order, header byte-identical to `numpy.save`'s.
-//! - File hashes in the manifest: FNV-1a 64 ([`fnv1a64`]), for integrity, not security.
+//! - File hashes in the manifest: XXH64 ([`xxh64`], as `xxhsum` computes it), for
+//!   integrity, not security.
 //! - Errors ([`IoError`]) always name the file or folder concerned.
 
 mod csv;
@@ -61,7 +62,7 @@ pub use crate::csv::{format_f64, parse_csv, parse_f64, read_csv, Cell, CsvTable,
 pub use crate::error::{IoError, Result};
 pub use crate::lock::{FolderLock, LockState, LOCK_FILE};
 pub use crate::manifest::{
-    command_line, fnv1a64, read_manifest, FileEntry, Fnv1a64, Manifest, Timing, MANIFEST_FILE,
+    command_line, read_manifest, xxh64, FileEntry, Manifest, Timing, MANIFEST_FILE,
 };
 pub use crate::npy::{npy_bytes, npy_header, read_npy, write_npy, NpyArray, NpyWriter};
 pub use crate::output_dir::{

@@ -19,49 +19,16 @@ use crate::error::{IoError, Result};
 /// The manifest's file name inside an output folder.
 pub const MANIFEST_FILE: &str = "manifest.json";
 
-/// FNV-1a 64-bit hash of `bytes`. It detects accidental changes (integrity), it is **not** a
-/// cryptographic hash and offers no protection against deliberate tampering.
+/// XXH64 hash (seed 0) of `bytes`, as `xxhsum -H1` and Python's `xxhash.xxh64` compute it.
+/// It detects accidental changes (integrity), it is **not** a cryptographic hash and offers
+/// no protection against deliberate tampering.
 ///
 /// ```
-/// assert_eq!(ridechaos_io::fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
-/// assert_eq!(ridechaos_io::fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+/// assert_eq!(ridechaos_io::xxh64(b""), 0xef46_db37_51d8_e999);
+/// assert_eq!(ridechaos_io::xxh64(b"abc"), 0x44bc_2cf5_ad77_0999);
 /// ```
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    Fnv1a64::new().update(bytes).finish()
-}
-
-/// Incremental FNV-1a 64-bit hash (see [`fnv1a64`]).
-#[derive(Debug, Clone, Copy)]
-pub struct Fnv1a64(u64);
-
-impl Fnv1a64 {
-    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-
-    /// A hash of nothing yet.
-    pub fn new() -> Self {
-        Self(Self::OFFSET)
-    }
-
-    /// Feeds `bytes`.
-    pub fn update(mut self, bytes: &[u8]) -> Self {
-        for &b in bytes {
-            self.0 ^= u64::from(b);
-            self.0 = self.0.wrapping_mul(Self::PRIME);
-        }
-        self
-    }
-
-    /// The hash of everything fed.
-    pub fn finish(self) -> u64 {
-        self.0
-    }
-}
-
-impl Default for Fnv1a64 {
-    fn default() -> Self {
-        Self::new()
-    }
+pub fn xxh64(bytes: &[u8]) -> u64 {
+    xxhash_rust::xxh64::xxh64(bytes, 0)
 }
 
 /// The command line of this process as given, for manifests: arguments that are not valid
@@ -81,9 +48,13 @@ pub struct FileEntry {
     pub name: String,
     /// Size in bytes.
     pub size_bytes: u64,
-    /// FNV-1a 64 hash of the contents as 16 lowercase hex digits (integrity only, see
-    /// [`fnv1a64`]).
-    pub fnv1a64: String,
+    /// XXH64 hash (seed 0) of the contents as 16 lowercase hex digits (integrity only, see
+    /// [`xxh64`]); empty in a manifest of an earlier version, which recorded `fnv1a64`.
+    #[serde(default)]
+    pub xxh64: String,
+    /// The FNV-1a 64 hash that earlier versions recorded instead: read, never written.
+    #[serde(default, skip_serializing)]
+    pub fnv1a64: Option<String>,
 }
 
 impl FileEntry {
@@ -94,7 +65,7 @@ impl FileEntry {
             source,
         };
         let mut file = File::open(path).map_err(read_err)?;
-        let mut hash = Fnv1a64::new();
+        let mut hash = xxhash_rust::xxh64::Xxh64::new(0);
         let mut size = 0u64;
         let mut buf = vec![0u8; 1 << 16];
         loop {
@@ -103,12 +74,13 @@ impl FileEntry {
                 break;
             }
             size += n as u64;
-            hash = hash.update(&buf[..n]);
+            hash.update(&buf[..n]);
         }
         Ok(Self {
             name: name.to_string(),
             size_bytes: size,
-            fnv1a64: format!("{:016x}", hash.finish()),
+            xxh64: format!("{:016x}", hash.digest()),
+            fnv1a64: None,
         })
     }
 }
@@ -376,12 +348,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn fnv_reference_values() {
-        // Published FNV-1a 64 test vectors.
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
-        let split = Fnv1a64::new().update(b"foo").update(b"bar").finish();
-        assert_eq!(split, fnv1a64(b"foobar"));
+    fn xxh64_reference_values() {
+        // Published XXH64 test vectors (seed 0).
+        assert_eq!(xxh64(b""), 0xef46_db37_51d8_e999);
+        assert_eq!(xxh64(b"abc"), 0x44bc_2cf5_ad77_0999);
+        assert_eq!(
+            xxh64(b"The quick brown fox jumps over the lazy dog"),
+            0x0b24_2d36_1fda_71bc
+        );
     }
 }

@@ -4,8 +4,8 @@ use std::fs;
 use std::path::Path;
 
 use ridechaos_io::{
-    fnv1a64, npy_header, read_csv, read_manifest, read_npy, remove_stale_staging, write_atomic,
-    write_npy, Cell, CsvWriter, FolderLock, IoError, Manifest, OutputDir, Replace,
+    format_f64, npy_header, read_csv, read_manifest, read_npy, remove_stale_staging, write_atomic,
+    write_npy, xxh64, Cell, CsvWriter, FolderLock, IoError, Manifest, OutputDir, Replace,
 };
 use serde_json::json;
 
@@ -346,7 +346,7 @@ fn csv_bytes_are_deterministic() {
     };
     let first = write("1.csv");
     assert_eq!(first, write("2.csv"));
-    assert_eq!(fnv1a64(&first), fnv1a64(&write("3.csv")));
+    assert_eq!(xxh64(&first), xxh64(&write("3.csv")));
 }
 
 #[test]
@@ -417,6 +417,21 @@ fn csv_errors_name_file_line_and_column() {
 
     let err = t.column("phi").unwrap_err();
     assert!(err.to_string().contains("phi") && err.to_string().contains("bad.csv"));
+}
+
+#[test]
+fn csv_rows_of_numbers_are_their_format_f64_joined() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("n.csv");
+    let numbers = tricky_numbers();
+    let header: Vec<String> = (0..numbers.len()).map(|i| format!("c{i}")).collect();
+    let mut w = CsvWriter::create(&path, &header).unwrap();
+    w.write_numbers(&numbers).unwrap();
+    w.finish().unwrap();
+    let cells: Vec<String> = numbers.iter().map(|&x| format_f64(x)).collect();
+    let expected = format!("{}\n{}\n", header.join(","), cells.join(","));
+    assert_eq!(fs::read_to_string(&path).unwrap(), expected);
+    assert!(expected.contains("\n-0,0,1e-300,0.30000000000000004,nan,inf,-inf,"));
 }
 
 #[test]
@@ -559,14 +574,28 @@ fn manifest_is_deterministic_and_hashes_files() {
     assert_eq!(m1.files[1].name, "timeseries.csv");
     assert_eq!(m1.files[1].size_bytes, 10);
     assert_eq!(
-        m1.files[1].fnv1a64,
-        format!("{:016x}", fnv1a64(b"t,z_s\n0,0\n"))
+        m1.files[1].xxh64,
+        format!("{:016x}", xxh64(b"t,z_s\n0,0\n"))
     );
     let npy = fs::read(tmp.path().join("one/state.npy")).unwrap();
-    assert_eq!(m1.files[0].fnv1a64, format!("{:016x}", fnv1a64(&npy)));
+    assert_eq!(m1.files[0].xxh64, format!("{:016x}", xxh64(&npy)));
 
     let back = read_manifest(tmp.path().join("one/manifest.json")).unwrap();
     assert_eq!(&back, m1);
+    // The hash `xxhsum` prints for the file, independently computed (Python's `xxhash`).
+    assert_eq!(m1.files[1].xxh64, "6755d66308f48033");
+    assert!(!text.contains("fnv1a64"), "{text}");
+
+    // A manifest of an earlier version, with FNV-1a hashes, still reads (a shard to merge).
+    let old = text.replace("\"xxh64\"", "\"fnv1a64\"");
+    let old_path = tmp.path().join("old-manifest.json");
+    fs::write(&old_path, old).unwrap();
+    let back = read_manifest(&old_path).unwrap();
+    assert_eq!(back.files[1].xxh64, "");
+    assert_eq!(
+        back.files[1].fnv1a64.as_deref(),
+        Some(m1.files[1].xxh64.as_str())
+    );
 }
 
 #[test]
