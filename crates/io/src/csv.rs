@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{IoError, Result};
 
 /// Formats `x` deterministically with the shortest decimal digits that parse back to exactly
-/// `x` (Rust's `Display`/`LowerExp` for `f64`, which are shortest round-trip).
+/// `x` (the Ryu algorithm; where two shortest forms are equally close, the even last digit).
 ///
 /// - `0.0` is `0`, `-0.0` is `-0`, `0.1 + 0.2` is `0.30000000000000004`.
 /// - Plain decimal notation when `1e-5 <= |x| < 1e16`, scientific otherwise (`1e-300`,
@@ -41,19 +41,15 @@ pub fn format_f64(x: f64) -> String {
 
 /// Appends [`format_f64`]`(x)` to `line` (no allocation of its own).
 fn push_f64(line: &mut String, x: f64) {
-    use std::fmt::Write as _;
     if x.is_nan() {
         line.push_str("nan");
     } else if x.is_infinite() {
         line.push_str(if x > 0.0 { "inf" } else { "-inf" });
     } else {
-        let a = x.abs();
-        // Writing into a `String` cannot fail.
-        let _ = if a == 0.0 || (1e-5..1e16).contains(&a) {
-            write!(line, "{x}")
-        } else {
-            write!(line, "{x:e}")
-        };
+        // Ryu's notation switches at the same magnitudes; it spells integers `1.0`.
+        let mut buffer = ryu::Buffer::new();
+        let text = buffer.format_finite(x);
+        line.push_str(text.strip_suffix(".0").unwrap_or(text));
     }
 }
 
@@ -526,6 +522,56 @@ pub fn parse_csv(path: &Path, bytes: &[u8]) -> Result<CsvTable> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Random finite values: every bit pattern half the time, values of every decimal
+    /// magnitude from 1e-20 to 1e20 the other half.
+    fn random_values(count: usize) -> Vec<f64> {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut values = Vec::with_capacity(count);
+        while values.len() < count {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let x = if values.len() % 2 == 0 {
+                f64::from_bits(seed)
+            } else {
+                let unit = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                unit * 10f64.powi((seed % 41) as i32 - 20)
+            };
+            if x.is_finite() {
+                values.push(x);
+            }
+        }
+        values
+    }
+
+    /// The significant digits of a formatted number (sign, point, exponent and leading or
+    /// trailing zeros dropped).
+    fn significant_digits(text: &str) -> String {
+        let mantissa = text.split('e').next().unwrap();
+        let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+        digits.trim_matches('0').to_string()
+    }
+
+    #[test]
+    fn random_values_round_trip_in_the_fewest_digits_and_the_documented_notation() {
+        for x in random_values(200_000) {
+            let text = format_f64(x);
+            let back = parse_f64(&text).unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{text}");
+            // As many significant digits as the standard library's shortest form, which
+            // differs at most in the last digit (exact ties).
+            let reference = format!("{x:e}");
+            let (ours, theirs) = (significant_digits(&text), significant_digits(&reference));
+            assert_eq!(ours.len(), theirs.len(), "{x:e}: {text}");
+            let common = ours.len().saturating_sub(1);
+            assert_eq!(ours[..common], theirs[..common], "{x:e}: {text}");
+            let a = x.abs();
+            let plain = a == 0.0 || (1e-5..1e16).contains(&a);
+            assert_eq!(!text.contains('e'), plain, "{text}");
+            assert!(!text.ends_with(".0") && !text.contains(".0e"), "{text}");
+        }
+    }
 
     #[test]
     fn formats_are_shortest_and_round_trip() {

@@ -43,7 +43,7 @@
 //!
 //! # Conventions
 //!
-//! - Numbers in CSV: shortest round-trip digits ([`format_f64`]); NaN is `nan`, infinities
+//! - Numbers in CSV: shortest round-trip digits (Ryu, [`format_f64`]); NaN is `nan`, infinities
 //!   `inf` and `-inf`; lines end with `\n`; text cells quoted per RFC 4180 when needed.
 //! - `.npy`: version 1.0, `<f8`, C order, header byte-identical to `numpy.save`'s.
 //! - File hashes in the manifest: XXH64 ([`xxh64`], as `xxhsum` computes it), for
