@@ -7,7 +7,7 @@ use ridechaos_core::State;
 use serde::Serialize;
 
 use super::contact::TyreContact;
-use super::model::{FullVehicle, VehicleState};
+use super::model::{FullVehicle, Power, VehicleState};
 use super::ride::CORNER_NAMES;
 use super::road::Road;
 
@@ -112,7 +112,7 @@ impl<'a, R: Road> ContactTally<'a, R> {
         self.observed_s += h;
         // The signs of the tyre loads of `corner_readings`, without its other readings.
         let unilateral = self.vehicle.tyre_contact() == TyreContact::Unilateral;
-        for (j, force) in self.vehicle.tyre_forces(t, y).into_iter().enumerate() {
+        for (j, force) in self.force_signs(t, y).into_iter().enumerate() {
             let airborne = unilateral && force >= 0.0;
             // A positive force is a negative tyre load: the tyre pulls.
             if airborne || force > 0.0 {
@@ -131,6 +131,39 @@ impl<'a, R: Road> ContactTally<'a, R> {
                 self.in_flight[j] = false;
             }
         }
+    }
+
+    /// Numbers with the signs, zeros included, of the forces the tyres transmit at `(t, y)`
+    /// (the right-hand side's, which decide contact and tension): the tyre extensions where
+    /// they decide the sign, else the forces themselves.
+    ///
+    /// Under the paper's tyre law the spring force `k sgn(e) |e|^(5/4)` of an extension `e`
+    /// exceeds `k |e| E^(1/4)` wherever `|e| >= E`; where that bound exceeds twice the damping
+    /// force `|c (v - r)|`, the computed force (rounding errors of a few ulps, far below the
+    /// margins) is nonzero with the sign of `e`, and the two square roots are not needed.
+    #[inline]
+    fn force_signs(&self, t: f64, y: &VehicleState) -> [f64; 4] {
+        /// `E` (m), and a constant below `E^(1/4)` = 0.031623.
+        const DECISIVE_EXTENSION: f64 = 1e-6;
+        const QUARTER_POWER_BELOW: f64 = 0.0316;
+        let c = self.vehicle.coefficients();
+        if c.tyre_power == [Power::OneAndQuarter; 4] {
+            let road = self.vehicle.road_inputs(t);
+            let (wheel, dof) = (c.seats + 3, c.seats + 7);
+            let mut extensions = [0.0; 4];
+            let mut decided = true;
+            for (j, e) in extensions.iter_mut().enumerate() {
+                // As the right-hand side computes them (`Coefficients::tyre_law`).
+                *e = y[wheel + j] - road.height[j] - c.tyre_deflection[j];
+                let damping = (y[dof + wheel + j] - road.rate[j]) * c.tyre_damping[j];
+                let spring_bound = c.tyre_coefficient[j] * e.abs() * QUARTER_POWER_BELOW;
+                decided &= e.abs() >= DECISIVE_EXTENSION && spring_bound > 2.0 * damping.abs();
+            }
+            if decided {
+                return extensions;
+            }
+        }
+        self.vehicle.tyre_forces(t, y)
     }
 
     /// The statistics of the steps counted so far (fractions 0 when none).
@@ -162,5 +195,74 @@ impl<X: State, R: Road> Observer<X> for ContactTally<'_, R> {
             .expect("ContactTally observes the vehicle's 22-component state");
         self.count(step.t - step.t_prev, step.t, y);
         Control::Continue
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::{Params, Seats, Vehicle, STATE_LEN};
+
+    /// Whether a step counts as airborne and as in tension, given the tyre force `force`.
+    fn decisions(unilateral: bool, force: f64) -> (bool, bool) {
+        let airborne = unilateral && force >= 0.0;
+        (airborne, airborne || force > 0.0)
+    }
+
+    /// The shortcut of `force_signs` decides every contact as the tyre forces do, on random
+    /// wheel states whose tyre extensions range from 1 nm to 10 cm and whose damping forces
+    /// range from 1 mN to 100 N, either sign, under both contact laws and every seat set;
+    /// and it does take the shortcut (and not) thousands of times.
+    #[test]
+    fn the_signs_of_the_tyre_forces_decide_as_the_forces_do() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut shortcut, mut full) = (0, 0);
+        for seats in ["", "a", "a,b,c,d"] {
+            let seats = Seats::parse(seats).unwrap();
+            for law in [TyreContact::Bilateral, TyreContact::Unilateral] {
+                let vehicle = Vehicle::new(&Params::default(), seats)
+                    .unwrap()
+                    .with_tyre_contact(law);
+                let tally = ContactTally::new(&vehicle);
+                let c = vehicle.coefficients();
+                let (wheel, dof) = (c.seats + 3, c.seats + 7);
+                for _ in 0..20_000 {
+                    let t = uniform();
+                    let road = vehicle.road_inputs(t);
+                    let mut y = [0.0; STATE_LEN];
+                    for j in 0..4 {
+                        let sign = |u: f64| if u < 0.5 { -1.0 } else { 1.0 };
+                        let extension = sign(uniform()) * 10f64.powf(-9.0 + 8.0 * uniform());
+                        let rate = sign(uniform()) * 10f64.powf(-4.0 + 5.0 * uniform());
+                        y[wheel + j] = road.height[j] + c.tyre_deflection[j] + extension;
+                        y[dof + wheel + j] = road.rate[j] + rate;
+                    }
+                    let signs = tally.force_signs(t, &y);
+                    let forces = vehicle.tyre_forces(t, &y);
+                    let unilateral = law == TyreContact::Unilateral;
+                    for j in 0..4 {
+                        assert_eq!(
+                            decisions(unilateral, signs[j]),
+                            decisions(unilateral, forces[j]),
+                            "{law:?}, corner {j}: sign value {}, force {}",
+                            signs[j],
+                            forces[j]
+                        );
+                    }
+                    if signs.map(f64::to_bits) == forces.map(f64::to_bits) {
+                        full += 1;
+                    } else {
+                        shortcut += 1;
+                    }
+                }
+            }
+        }
+        assert!(shortcut > 2_000 && full > 2_000, "{shortcut} / {full}");
     }
 }
