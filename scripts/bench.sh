@@ -7,6 +7,12 @@
 # The machine may be shared: each ridechaos study is the best of REPS runs (default 3), and
 # the yardsticks run before and after them, the better of the two runs counting.
 set -euo pipefail
+# Decimal points in $EPOCHREALTIME and awk whatever the user's locale.
+export LC_ALL=C
+if [ -z "${EPOCHREALTIME:-}" ]; then
+  echo "bench.sh: needs bash 5 or later (\$EPOCHREALTIME)" >&2
+  exit 2
+fi
 cd "$(dirname "$0")/.."
 out=${1:-$(mktemp -d)}
 mkdir -p "$out"
@@ -22,24 +28,38 @@ cores=$(nproc)
 echo "machine: $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)," \
   "load $(cut -d' ' -f1-3 /proc/loadavg)"
 
-# Best wall time (s) and largest peak RSS (kB) of REPS runs: sets `secs` and `rss`.
+# Best wall time (s) of REPS runs and the peak RSS (kB): sets `secs` and `rss`. A timed run is
+# the command alone between two readings of bash's $EPOCHREALTIME (microseconds, no process
+# started: `date` and GNU time around the command added 1-2 ms to a 33 ms trajectory, and
+# GNU time's %e has 10 ms steps). The peak RSS comes from one more run under GNU time, or
+# from the only run when REPS is 1 (GNU time then adds about 1 ms to a study of seconds).
 best() {
   local name=$1; shift
+  local s m
   secs=; rss=0
-  for _ in $(seq "$reps"); do
+  # One run: its wall time (s) in `s`; under GNU time (peak RSS into $out/time) if `$1` is 1.
+  run_once() {
+    local measure=$1; shift
+    local wrap=() start end
+    [ "$measure" = 1 ] && wrap=(/usr/bin/time -f '%M' -o "$out/time")
     rm -rf "$out/$name"
-    # Wall time from the clock (GNU time's %e has 10 ms steps, a quarter of one trajectory);
-    # GNU time for the peak RSS.
-    local start end
-    start=$(date +%s.%N)
-    /usr/bin/time -f '%M' -o "$out/time" "$bin" "$@" --out "$out/$name" --json > /dev/null
-    end=$(date +%s.%N)
+    start=$EPOCHREALTIME
+    if ! "${wrap[@]}" "$bin" "$@" --out "$out/$name" --json > /dev/null 2> "$out/stderr"; then
+      echo "bench.sh: ridechaos $* failed:" >&2
+      cat "$out/stderr" >&2
+      exit 1
+    fi
+    end=$EPOCHREALTIME
     s=$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')
-    read -r m < "$out/time"
+  }
+  for _ in $(seq "$reps"); do
+    run_once "$(( reps == 1 ))" "$@"
     secs=$(awk -v a="$s" -v b="${secs:-1e9}" 'BEGIN { print (a < b) ? a : b }')
-    rss=$(( m > rss ? m : rss ))
   done
-  printf '%-28s %8.3f s  %7d kB   ridechaos %s\n' "$name" "$secs" "$rss" "$*"
+  [ "$reps" = 1 ] || run_once 1 "$@"
+  read -r m < "$out/time"
+  rss=$m
+  printf '%-28s %8.4f s  %7d kB   ridechaos %s\n' "$name" "$secs" "$rss" "$*"
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 
