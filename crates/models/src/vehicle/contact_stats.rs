@@ -7,7 +7,7 @@ use ridechaos_core::State;
 use serde::Serialize;
 
 use super::contact::TyreContact;
-use super::model::{FullVehicle, Power, VehicleState};
+use super::model::{FullVehicle, VehicleState};
 use super::ride::CORNER_NAMES;
 use super::road::Road;
 
@@ -112,7 +112,7 @@ impl<'a, R: Road> ContactTally<'a, R> {
         self.observed_s += h;
         // The signs of the tyre loads of `corner_readings`, without its other readings.
         let unilateral = self.vehicle.tyre_contact() == TyreContact::Unilateral;
-        for (j, force) in self.force_signs(t, y).into_iter().enumerate() {
+        for (j, force) in self.vehicle.tyre_force_signs(t, y).into_iter().enumerate() {
             let airborne = unilateral && force >= 0.0;
             // A positive force is a negative tyre load: the tyre pulls.
             if airborne || force > 0.0 {
@@ -131,39 +131,6 @@ impl<'a, R: Road> ContactTally<'a, R> {
                 self.in_flight[j] = false;
             }
         }
-    }
-
-    /// Numbers with the signs, zeros included, of the forces the tyres transmit at `(t, y)`
-    /// (the right-hand side's, which decide contact and tension): the tyre extensions where
-    /// they decide the sign, else the forces themselves.
-    ///
-    /// Under the paper's tyre law the spring force `k sgn(e) |e|^(5/4)` of an extension `e`
-    /// exceeds `k |e| E^(1/4)` wherever `|e| >= E`; where that bound exceeds twice the damping
-    /// force `|c (v - r)|`, the computed force (rounding errors of a few ulps, far below the
-    /// margins) is nonzero with the sign of `e`, and the two square roots are not needed.
-    #[inline]
-    fn force_signs(&self, t: f64, y: &VehicleState) -> [f64; 4] {
-        /// `E` (m), and a constant below `E^(1/4)` = 0.031623.
-        const DECISIVE_EXTENSION: f64 = 1e-6;
-        const QUARTER_POWER_BELOW: f64 = 0.0316;
-        let c = self.vehicle.coefficients();
-        if c.tyre_power == [Power::OneAndQuarter; 4] {
-            let road = self.vehicle.road_inputs(t);
-            let (wheel, dof) = (c.seats + 3, c.seats + 7);
-            let mut extensions = [0.0; 4];
-            let mut decided = true;
-            for (j, e) in extensions.iter_mut().enumerate() {
-                // As the right-hand side computes them (`Coefficients::tyre_law`).
-                *e = y[wheel + j] - road.height[j] - c.tyre_deflection[j];
-                let damping = (y[dof + wheel + j] - road.rate[j]) * c.tyre_damping[j];
-                let spring_bound = c.tyre_coefficient[j] * e.abs() * QUARTER_POWER_BELOW;
-                decided &= e.abs() >= DECISIVE_EXTENSION && spring_bound > 2.0 * damping.abs();
-            }
-            if decided {
-                return extensions;
-            }
-        }
-        self.vehicle.tyre_forces(t, y)
     }
 
     /// The statistics of the steps counted so far (fractions 0 when none).
@@ -209,7 +176,7 @@ mod tests {
         (airborne, airborne || force > 0.0)
     }
 
-    /// The shortcut of `force_signs` decides every contact as the tyre forces do, on random
+    /// The shortcut of `tyre_force_signs` decides every contact as the tyre forces do, on random
     /// wheel states whose tyre extensions range from 1 nm to 10 cm and whose damping forces
     /// range from 1 mN to 100 N, either sign, under both contact laws and every seat set;
     /// and it does take the shortcut (and not) thousands of times.
@@ -229,7 +196,6 @@ mod tests {
                 let vehicle = Vehicle::new(&Params::default(), seats)
                     .unwrap()
                     .with_tyre_contact(law);
-                let tally = ContactTally::new(&vehicle);
                 let c = vehicle.coefficients();
                 let (wheel, dof) = (c.seats + 3, c.seats + 7);
                 for _ in 0..20_000 {
@@ -243,7 +209,7 @@ mod tests {
                         y[wheel + j] = road.height[j] + c.tyre_deflection[j] + extension;
                         y[dof + wheel + j] = road.rate[j] + rate;
                     }
-                    let signs = tally.force_signs(t, &y);
+                    let signs = vehicle.tyre_force_signs(t, &y);
                     let forces = vehicle.tyre_forces(t, &y);
                     let unilateral = law == TyreContact::Unilateral;
                     for j in 0..4 {

@@ -185,6 +185,44 @@ impl Coefficients<f64> {
     }
 }
 
+impl Coefficients<f64> {
+    /// Numbers with the signs, zeros included, of the forces [`Self::tyre_forces`] gives
+    /// (the tyre extensions), where the extensions decide those signs without the force law;
+    /// `None` elsewhere.
+    ///
+    /// Under the paper's tyre law the spring force `k sgn(e) |e|^(5/4)` of an extension `e`
+    /// exceeds `k |e| E^(1/4)` wherever `|e| >= E`; where that bound exceeds twice the damping
+    /// force `|c (v - r)|`, the computed force (rounding errors of a few ulps, far below the
+    /// margins) is nonzero with the sign of `e`, and its two square roots are not needed.
+    #[inline]
+    pub fn tyre_force_signs(
+        &self,
+        road_height: &[f64; 4],
+        road_rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+    ) -> Option<[f64; 4]> {
+        /// `E` (m), and a constant below `E^(1/4)` = 0.031623.
+        const DECISIVE_EXTENSION: f64 = 1e-6;
+        const QUARTER_POWER_BELOW: f64 = 0.0316;
+        if self.tyre_power != PaperLaws::TYRE {
+            return None;
+        }
+        let wheel = self.seats + 3;
+        let dof = self.seats + 7;
+        let mut extensions = [0.0; 4];
+        let mut decided = true;
+        for (j, e) in extensions.iter_mut().enumerate() {
+            let (q, v) = (y[wheel + j], y[dof + wheel + j]);
+            let (extension, damping) =
+                self.tyre_extension_and_damping(j, q, v, road_height[j], road_rate[j]);
+            let spring_bound = self.tyre_coefficient[j] * extension.abs() * QUARTER_POWER_BELOW;
+            decided &= extension.abs() >= DECISIVE_EXTENSION && spring_bound > 2.0 * damping.abs();
+            *e = extension;
+        }
+        decided.then_some(extensions)
+    }
+}
+
 impl<T: Lane> Coefficients<T> {
     /// `f(t, y)` given the road heights and rates under the tyres at `t`, written into
     /// `out` (every slot: those beyond `2 dof` are zero).
@@ -291,11 +329,20 @@ impl<T: Lane> Coefficients<T> {
     /// at `rate` (m/s).
     #[inline(always)]
     fn tyre_law(&self, power: Power, j: usize, q: T, v: T, height: T, rate: T) -> (T, T, T) {
-        let extension = q - height - self.tyre_deflection[j];
+        let (extension, damping) = self.tyre_extension_and_damping(j, q, v, height, rate);
         let root = law_root(power, extension);
-        let spring_damper = signed_pow(power, extension, root) * self.tyre_coefficient[j]
-            + (v - rate) * self.tyre_damping[j];
+        let spring_damper = signed_pow(power, extension, root) * self.tyre_coefficient[j] + damping;
         (extension, root, spring_damper)
+    }
+
+    /// The extension (m) of the tyre of corner `j` and its damping force (N, positive
+    /// pulling the wheel down), arguments as for [`Self::tyre_law`].
+    #[inline(always)]
+    fn tyre_extension_and_damping(&self, j: usize, q: T, v: T, height: T, rate: T) -> (T, T) {
+        (
+            q - height - self.tyre_deflection[j],
+            (v - rate) * self.tyre_damping[j],
+        )
     }
 
     /// The right-hand side with these spring laws, one copy per seat count.

@@ -538,6 +538,17 @@ impl<R: Road> FullVehicle<R> {
             .tyre_forces(&self.coefficients, &road.height, &road.rate, y)
     }
 
+    /// Numbers with the signs, zeros included, of [`Self::tyre_forces`] at `(t, y)`: the
+    /// tyre extensions where they decide those signs
+    /// ([`Coefficients::tyre_force_signs`]), the forces themselves elsewhere.
+    #[inline]
+    pub(super) fn tyre_force_signs(&self, t: f64, y: &VehicleState) -> [f64; 4] {
+        let road = self.road_inputs(t);
+        let c = &self.coefficients;
+        c.tyre_force_signs(&road.height, &road.rate, y)
+            .unwrap_or_else(|| self.isa.tyre_forces(c, &road.height, &road.rate, y))
+    }
+
     /// Total mechanical energy (J): kinetic energy plus the potentials of every spring
     /// (measured from the road at time `t`) and of gravity. Conserved when every damper is
     /// zero and the road is flat.
