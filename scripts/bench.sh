@@ -35,8 +35,8 @@ echo "machine: $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2
 # from the only run when REPS is 1 (GNU time then adds about 1 ms to a study of seconds).
 best() {
   local name=$1; shift
-  local s m
-  secs=; rss=0
+  local s
+  secs=
   # One run: its wall time (s) in `s`; under GNU time (peak RSS into $out/time) if `$1` is 1.
   run_once() {
     local measure=$1; shift
@@ -57,8 +57,7 @@ best() {
     secs=$(awk -v a="$s" -v b="${secs:-1e9}" 'BEGIN { print (a < b) ? a : b }')
   done
   [ "$reps" = 1 ] || run_once 1 "$@"
-  read -r m < "$out/time"
-  rss=$m
+  read -r rss < "$out/time"
   printf '%-28s %8.4f s  %7d kB   ridechaos %s\n' "$name" "$secs" "$rss" "$*"
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }

@@ -229,25 +229,21 @@ impl CsvWriter {
         })
     }
 
-    /// An error unless a row of `found` cells fits the header.
-    fn check_width(&self, found: usize) -> Result<()> {
-        if found != self.columns {
+    /// Appends one row of `cells` to the line buffer, or an error (nothing appended) if
+    /// their number differs from the header's.
+    fn format_row<'c>(&mut self, cells: impl ExactSizeIterator<Item = Cell<'c>>) -> Result<()> {
+        if cells.len() != self.columns {
             return Err(IoError::RowWidth {
                 path: self.path.clone(),
                 expected: self.columns,
-                found,
+                found: cells.len(),
             });
         }
-        Ok(())
-    }
-
-    fn format_row(&mut self, cells: &[Cell<'_>]) -> Result<()> {
-        self.check_width(cells.len())?;
-        for (i, cell) in cells.iter().enumerate() {
+        for (i, cell) in cells.enumerate() {
             if i > 0 {
                 self.line.push(',');
             }
-            match *cell {
+            match cell {
                 Cell::Num(x) => push_f64(&mut self.line, x),
                 Cell::Text(s) => push_text(&mut self.line, s),
             }
@@ -271,21 +267,14 @@ impl CsvWriter {
     /// Writes one row; it must have one cell per header column.
     pub fn write_row(&mut self, cells: &[Cell<'_>]) -> Result<()> {
         self.line.clear();
-        self.format_row(cells)?;
+        self.format_row(cells.iter().copied())?;
         self.emit()
     }
 
     /// Writes one row of numbers.
     pub fn write_numbers(&mut self, values: &[f64]) -> Result<()> {
-        self.check_width(values.len())?;
         self.line.clear();
-        for (i, &x) in values.iter().enumerate() {
-            if i > 0 {
-                self.line.push(',');
-            }
-            push_f64(&mut self.line, x);
-        }
-        self.line.push('\n');
+        self.format_row(values.iter().map(|&x| Cell::Num(x)))?;
         self.emit()
     }
 
@@ -299,7 +288,7 @@ impl CsvWriter {
     {
         self.line.clear();
         for row in rows {
-            if let Err(e) = self.format_row(row.as_ref()) {
+            if let Err(e) = self.format_row(row.as_ref().iter().copied()) {
                 self.line.clear();
                 return Err(e);
             }
