@@ -107,18 +107,26 @@ impl<'a, R: Road> ContactTally<'a, R> {
         }
     }
 
-    /// Counts a step of duration `h` (s) ending at `(t, y)`.
+    /// Counts a step of duration `h` (s) ending at `(t, y)`. Inlined into the integration
+    /// loop (compiled for the processor's vector instructions), and without branches under
+    /// the bilateral law (adding `+0` to a sum of positive durations leaves its bits as
+    /// skipping it does).
+    #[inline(always)]
     pub fn count(&mut self, h: f64, t: f64, y: &VehicleState) {
         self.observed_s += h;
         // The signs of the tyre loads of `corner_readings`, without its other readings.
-        let unilateral = self.vehicle.tyre_contact() == TyreContact::Unilateral;
-        for (j, force) in self.vehicle.tyre_force_signs(t, y).into_iter().enumerate() {
-            let airborne = unilateral && force >= 0.0;
+        let forces = self.vehicle.tyre_force_signs(t, y);
+        if self.vehicle.tyre_contact() == TyreContact::Bilateral {
             // A positive force is a negative tyre load: the tyre pulls.
-            if airborne || force > 0.0 {
-                self.tension_s[j] += h;
+            for (tension, force) in self.tension_s.iter_mut().zip(forces) {
+                *tension += if force > 0.0 { h } else { 0.0 };
             }
+            return;
+        }
+        for (j, force) in forces.into_iter().enumerate() {
+            let airborne = force >= 0.0;
             if airborne {
+                self.tension_s[j] += h;
                 self.airborne_s[j] += h;
                 if !self.in_flight[j] {
                     self.in_flight[j] = true;

@@ -541,7 +541,7 @@ impl<R: Road> FullVehicle<R> {
     /// Numbers with the signs, zeros included, of [`Self::tyre_forces`] at `(t, y)`: the
     /// tyre extensions where they decide those signs
     /// ([`Coefficients::tyre_force_signs`]), the forces themselves elsewhere.
-    #[inline]
+    #[inline(always)]
     pub(super) fn tyre_force_signs(&self, t: f64, y: &VehicleState) -> [f64; 4] {
         let road = self.road_inputs(t);
         let c = &self.coefficients;
