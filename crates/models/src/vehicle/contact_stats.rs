@@ -116,17 +116,20 @@ impl<'a, R: Road> ContactTally<'a, R> {
         self.observed_s += h;
         // The signs of the tyre loads of `corner_readings`, without its other readings.
         let forces = self.vehicle.tyre_force_signs(t, y);
-        if self.vehicle.tyre_contact() == TyreContact::Bilateral {
-            // A positive force is a negative tyre load: the tyre pulls.
-            for (tension, force) in self.tension_s.iter_mut().zip(forces) {
-                *tension += if force > 0.0 { h } else { 0.0 };
+        let law = self.vehicle.tyre_contact();
+        if law == TyreContact::Bilateral {
+            for (tension_s, force) in self.tension_s.iter_mut().zip(forces) {
+                let (_, tension) = decisions(law, force);
+                *tension_s += if tension { h } else { 0.0 };
             }
             return;
         }
         for (j, force) in forces.into_iter().enumerate() {
-            let airborne = force >= 0.0;
-            if airborne {
+            let (airborne, tension) = decisions(law, force);
+            if tension {
                 self.tension_s[j] += h;
+            }
+            if airborne {
                 self.airborne_s[j] += h;
                 if !self.in_flight[j] {
                     self.in_flight[j] = true;
@@ -160,6 +163,16 @@ impl<'a, R: Road> ContactTally<'a, R> {
     }
 }
 
+/// Whether a step whose tyre force (N, positive pulling the wheel down) is `force`, or a
+/// number with its sign, counts as airborne and as in tension under `law`: the unilateral
+/// tyre is off the road where it would pull or carry nothing; the bilateral one pulls where
+/// its force is positive (a negative tyre load).
+#[inline(always)]
+fn decisions(law: TyreContact, force: f64) -> (bool, bool) {
+    let airborne = law == TyreContact::Unilateral && force >= 0.0;
+    (airborne, airborne || force > 0.0)
+}
+
 impl<X: State, R: Road> Observer<X> for ContactTally<'_, R> {
     #[inline]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
@@ -177,12 +190,6 @@ impl<X: State, R: Road> Observer<X> for ContactTally<'_, R> {
 mod tests {
     use super::*;
     use crate::vehicle::{Params, Seats, Vehicle, STATE_LEN};
-
-    /// Whether a step counts as airborne and as in tension, given the tyre force `force`.
-    fn decisions(unilateral: bool, force: f64) -> (bool, bool) {
-        let airborne = unilateral && force >= 0.0;
-        (airborne, airborne || force > 0.0)
-    }
 
     /// The shortcut of `tyre_force_signs` decides every contact as the tyre forces do, on random
     /// wheel states whose tyre extensions range from 1 nm to 10 cm and whose damping forces
@@ -219,11 +226,10 @@ mod tests {
                     }
                     let signs = vehicle.tyre_force_signs(t, &y);
                     let forces = vehicle.tyre_forces(t, &y);
-                    let unilateral = law == TyreContact::Unilateral;
                     for j in 0..4 {
                         assert_eq!(
-                            decisions(unilateral, signs[j]),
-                            decisions(unilateral, forces[j]),
+                            decisions(law, signs[j]),
+                            decisions(law, forces[j]),
                             "{law:?}, corner {j}: sign value {}, force {}",
                             signs[j],
                             forces[j]

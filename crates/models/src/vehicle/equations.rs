@@ -183,9 +183,7 @@ impl Coefficients<f64> {
             g: one(&|c| c.g),
         }
     }
-}
 
-impl Coefficients<f64> {
     /// Numbers with the signs, zeros included, of the forces [`Self::tyre_forces`] gives
     /// (the tyre extensions), where the extensions decide those signs without the force law;
     /// `None` elsewhere.
