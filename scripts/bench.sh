@@ -88,7 +88,7 @@ if [ "${REPRODUCE:-0}" = 1 ]; then
 fi
 # One trajectory in the process, as the yardsticks time theirs: no process start, no
 # recording, no contact tally, no files (the library's `simulate`, tabulated road).
-cargo build --release --locked -q -p ridechaos-models --example lanes_speed
+cargo build --release --locked -q -p ridechaos-models --features examples --example lanes_speed
 traj_lib=$(target/release/examples/lanes_speed trajectory |
   sed -nE 's/^trajectory 1000 T, table true: ([0-9.]+) s/\1/p')
 printf '%-28s %8.3f s             library simulate, best of 3 in one process\n' \

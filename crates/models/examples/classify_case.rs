@@ -2,7 +2,7 @@
 //! per period as the second, the seats as the third: `all`, `none` or a list such as `a,d`)
 //! and print the verdict with its evidence.
 //!
-//! `cargo run --release -p ridechaos-models --example classify_case -- 51 200 none`
+//! `cargo run --release -p ridechaos-models --features examples --example classify_case -- 51 200 none`
 
 use ridechaos_core::analysis::classify::{classify, ClassifySettings, Indicators};
 use ridechaos_core::integrate::Integrator;

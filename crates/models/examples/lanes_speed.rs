@@ -1,6 +1,6 @@
 //! Wall time of one 1000-period trajectory, of a 121-point phase sweep (500 periods) and of
 //! 16 points' maximal exponents (1000 periods, one thread) on this machine, one vehicle at a
-//! time and in lanes. `cargo run --release --example lanes_speed -p ridechaos-models`
+//! time and in lanes. `cargo run --release -p ridechaos-models --features examples --example lanes_speed`
 //! (argument `1`, `4` or `8`: that sweep width alone, once; `exponent`: the exponents alone;
 //! `trajectory`: the trajectories alone, best of 3, as `scripts/bench.sh` reads them).
 

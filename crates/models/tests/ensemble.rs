@@ -1,8 +1,6 @@
 //! Vehicles in SIMD lanes give, lane by lane, the bytes each vehicle gives alone.
 
-mod common;
-
-use common::{bits, Outcome};
+use crate::common::{bits, Outcome};
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::simulation::{simulate_from, Window};
 use ridechaos_core::sweep::PointSettings;

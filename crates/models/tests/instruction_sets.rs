@@ -1,11 +1,10 @@
 //! The baseline instruction set and the processor's widest give the same bytes: one vehicle
 //! alone (fixed and adaptive steps, with the contact tally), vehicles in four and eight SIMD
 //! lanes, and the maximal Lyapunov exponent by the tangent-linear model, alone and in lanes.
-//! One test in its own process, because the choice is global.
+//! The choice is global: while the baseline half runs, the other tests of this program run on
+//! the baseline too, which changes none of their results (the claim checked here).
 
-mod common;
-
-use common::bits;
+use crate::common::bits;
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
 use ridechaos_core::integrate::Integrator;
 use ridechaos_core::isa::set_baseline_only;
