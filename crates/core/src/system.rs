@@ -40,6 +40,13 @@ pub trait System: Sync {
     fn forcing_period(&self) -> Option<f64> {
         None
     }
+
+    /// Whether [`integrate`](crate::integrate::integrate) compiles its loop for this system
+    /// also for AVX2 and AVX-512, chosen at run time ([`crate::isa`]: the same bits). Worth
+    /// it for a costly right-hand side such as the vehicle's; a small one (the validation
+    /// problems) keeps the baseline loop alone, which is compiled once instead of three
+    /// times in every analysis that integrates it.
+    const WIDE_INSTRUCTIONS: bool = true;
 }
 
 /// A system whose Jacobian-vector product `J(t, y) v = (df/dy)(t, y) v` is available.
@@ -132,4 +139,6 @@ impl<S: Linearized<N>, const N: usize, const M: usize> System for Variational<'_
     fn forcing_period(&self) -> Option<f64> {
         self.system.forcing_period()
     }
+
+    const WIDE_INSTRUCTIONS: bool = S::WIDE_INSTRUCTIONS;
 }

@@ -439,6 +439,7 @@ impl<S: System<State = [f64; N]>, const N: usize> System for Pair<'_, S> {
     fn forcing_period(&self) -> Option<f64> {
         self.0.forcing_period()
     }
+    const WIDE_INSTRUCTIONS: bool = S::WIDE_INSTRUCTIONS;
 }
 
 /// Largest exponent from two nearby trajectories (separation `d0` in the first `dim`

@@ -100,7 +100,8 @@ pub enum Outcome {
 /// Integrate `system` with `stepper` from its current time up to `t_end`, handing every
 /// accepted step to `observer`. The one integration loop of the project, compiled three
 /// times: for the baseline instruction set and, chosen at run time where the processor has
-/// them, for AVX2 and for AVX-512 (see [`crate::isa`]: the same bits). The stepper and the
+/// them, for AVX2 and for AVX-512 (see [`crate::isa`]: the same bits); for the baseline
+/// alone where the system asks for it ([`System::WIDE_INSTRUCTIONS`]). The stepper and the
 /// observers are inlined into it; a right-hand side that is not inlined keeps its own
 /// choice.
 #[inline(always)]
@@ -116,12 +117,12 @@ where
     O: Observer<S::State> + ?Sized,
 {
     #[cfg(target_arch = "x86_64")]
-    if crate::isa::avx512() {
+    if S::WIDE_INSTRUCTIONS && crate::isa::avx512() {
         // SAFETY: the processor has AVX-512F and AVX-512VL.
         return unsafe { integrate_avx512(system, stepper, t_end, observer) };
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::isa::avx2() {
+    if S::WIDE_INSTRUCTIONS && crate::isa::avx2() {
         // SAFETY: the processor has AVX2.
         return unsafe { integrate_avx2(system, stepper, t_end, observer) };
     }

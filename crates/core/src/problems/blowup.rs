@@ -29,6 +29,7 @@ impl Blowup {
 }
 
 impl System for Blowup {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 2];
 
     #[inline]

@@ -135,6 +135,7 @@ impl Duffing {
 }
 
 impl System for Duffing {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 2];
 
     #[inline]

@@ -84,6 +84,7 @@ pub(crate) fn damped_free_response(zeta: f64, omega_n: f64, t: f64, h0: [f64; 2]
 }
 
 impl System for ForcedLinearOscillator {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 2];
 
     #[inline]

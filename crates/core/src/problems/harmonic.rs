@@ -30,6 +30,7 @@ impl HarmonicOscillator {
 }
 
 impl System for HarmonicOscillator {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 2];
 
     #[inline]

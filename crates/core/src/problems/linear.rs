@@ -102,6 +102,7 @@ fn mat_vec<const N: usize>(a: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
 }
 
 impl<const N: usize> System for LinearSystem<N> {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; N];
 
     #[inline]

@@ -40,6 +40,7 @@ impl Default for Lorenz {
 }
 
 impl System for Lorenz {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 3];
 
     #[inline]

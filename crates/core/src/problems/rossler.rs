@@ -36,6 +36,7 @@ impl Default for Rossler {
 }
 
 impl System for Rossler {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 3];
 
     #[inline]

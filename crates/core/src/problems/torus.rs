@@ -110,6 +110,7 @@ impl Torus {
 }
 
 impl System for Torus {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 2];
 
     #[inline]

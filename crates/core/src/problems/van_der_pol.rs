@@ -46,6 +46,7 @@ impl ForcedVanDerPol {
 }
 
 impl System for ForcedVanDerPol {
+    const WIDE_INSTRUCTIONS: bool = false;
     type State = [f64; 2];
 
     #[inline]
