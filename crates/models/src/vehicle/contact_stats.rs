@@ -174,7 +174,9 @@ fn decisions(law: TyreContact, force: f64) -> (bool, bool) {
 }
 
 impl<X: State, R: Road> Observer<X> for ContactTally<'_, R> {
-    #[inline]
+    /// Always inlined, so that [`Self::count`] is compiled into the integration loop for its
+    /// instruction set (with `#[inline]` alone it stayed a baseline SSE2 call per step).
+    #[inline(always)]
     fn on_step(&mut self, step: &Step<'_, X>) -> Control {
         let y: &VehicleState = step
             .y

@@ -192,7 +192,7 @@ impl Coefficients<f64> {
     /// exceeds `k |e| E^(1/4)` wherever `|e| >= E`; where that bound exceeds twice the damping
     /// force `|c (v - r)|`, the computed force (rounding errors of a few ulps, far below the
     /// margins) is nonzero with the sign of `e`, and its two square roots are not needed.
-    #[inline]
+    #[inline(always)]
     pub fn tyre_force_signs(
         &self,
         road_height: &[f64; 4],
