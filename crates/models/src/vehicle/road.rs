@@ -78,18 +78,18 @@ impl Road for SineRoad {
 pub struct RoadTable {
     /// Table entries per second (`stages / period`).
     rate: f64,
-    /// `1 / stages`, rounded.
-    inverse_len: f64,
+    /// `2^64 / stages` rounded up, modulo 2^64 (for the remainder in [`Self::index`]).
+    magic: u64,
     /// Inputs at `t = k period / stages`, `k = 0..stages`.
     inputs: Vec<WheelInputs>,
 }
 
 impl RoadTable {
     /// The inputs of `road` at `stages` equally spaced times of its period; `None` for a
-    /// road that is not periodic (or no stages).
+    /// road that is not periodic (or no stages, or 2^32 stages or more).
     pub fn new<R: Road + ?Sized>(road: &R, stages: usize) -> Option<RoadTable> {
         let period = road.period()?;
-        if stages == 0 || !(period.is_finite() && period > 0.0) {
+        if stages == 0 || stages as u64 >= 1 << 32 || !(period.is_finite() && period > 0.0) {
             return None;
         }
         let inputs = (0..stages)
@@ -97,7 +97,7 @@ impl RoadTable {
             .collect();
         Some(RoadTable {
             rate: stages as f64 / period,
-            inverse_len: 1.0 / stages as f64,
+            magic: (u64::MAX / stages as u64).wrapping_add(1),
             inputs,
         })
     }
@@ -110,26 +110,32 @@ impl RoadTable {
     }
 
     /// The entry holding time `t` (s), when `t` lies on the time grid.
+    ///
+    /// Every stage of the integration waits for this index before it reads the road, so the
+    /// float work stops at one rounding: the stage number comes out of the rounded double's
+    /// bits and the remainder is an integer multiply (Lemire's), not a chain of roundings.
     #[inline(always)]
     pub fn index(&self, t: f64) -> Option<usize> {
         let u = t * self.rate;
         // Nearest integer by adding and removing 1.5 * 2^52 (no library call); |u| < 2^51.
         const SHIFT: f64 = 6_755_399_441_055_744.0;
-        let k = (u + SHIFT) - SHIFT;
-        if (u - k).abs() > 1e-6 || u.abs() >= 2f64.powi(51) {
+        let shifted = u + SHIFT;
+        if (u - (shifted - SHIFT)).abs() > 1e-6 || u.abs() >= 2f64.powi(51) || u.is_nan() {
             return None;
         }
-        // `k` modulo the number of entries without an integer division: the nearest integer
-        // `q` to `k / len` (off by at most one), then `k - q len`, exact in doubles below 2^52.
-        let len = self.inputs.len() as f64;
-        let q = (k * self.inverse_len + SHIFT) - SHIFT;
-        let mut r = k - q * len;
-        if r < 0.0 {
-            r += len;
-        } else if r >= len {
-            r -= len;
-        }
-        Some(r as usize)
+        // Between 2^52 and 2^53 the doubles are the integers, one apart, so the stage number
+        // is the distance of the bit patterns.
+        let stage = shifted.to_bits() as i64 - SHIFT.to_bits() as i64;
+        let len = self.inputs.len() as u64;
+        let entry = if (0..1 << 32).contains(&stage) {
+            // `stage mod len` for a stage and a length below 2^32: the fraction
+            // `stage / len` in 64 bits (`magic = 2^64 / len`, rounded up), times `len`.
+            let fraction = self.magic.wrapping_mul(stage as u64);
+            ((fraction as u128 * len as u128) >> 64) as u64
+        } else {
+            stage.rem_euclid(len as i64) as u64
+        };
+        Some(entry as usize)
     }
 
     /// Every entry, in time order.
@@ -168,13 +174,19 @@ mod tests {
     #[test]
     fn grid_index_is_the_stage_number_modulo_the_table_length() {
         // Against the integer remainder, for table lengths whose reciprocal rounds up or
-        // down, stages either side of every multiple, negative times and the largest stage
-        // numbers the grid accepts (beyond 2^51, none).
+        // down, stages either side of every multiple, negative times, stages either side of
+        // 2^32 and the largest stage numbers the grid accepts (beyond 2^51, none).
         for stages in [1usize, 2, 3, 7, 200, 400, 999, 1 << 20] {
             let table = RoadTable::new(&SineRoad::new(0.05, 2.5, 9.0, 35.0), stages).unwrap();
             let len = stages as i64;
             let mut ks: Vec<i64> = vec![0, 1, -1, (1 << 51) - 1, -(1 << 51) + 1];
-            for m in [1i64, 2, 1_000, 123_456_789, (1 << 51) / len - 1] {
+            // Multiples either side of 2^32, where the remainder leaves the integer multiply
+            // for the division.
+            let around_2_32 = [(1i64 << 32) / len, (1i64 << 32) / len + 1];
+            for m in [1i64, 2, 1_000, 123_456_789, (1 << 51) / len - 1]
+                .into_iter()
+                .chain(around_2_32)
+            {
                 for d in [-1, 0, 1] {
                     ks.push(m * len + d);
                     ks.push(-(m * len + d));
@@ -219,6 +231,7 @@ mod tests {
         }
         assert!(table.inputs(0.3 * dt).is_none());
         assert!(table.inputs(1e6 + 0.5 * dt).is_none());
+        assert!(table.inputs(f64::NAN).is_none());
         assert!(RoadTable::new(&FlatRoad(None), 400).is_none());
     }
 
