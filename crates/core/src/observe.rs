@@ -13,6 +13,13 @@ pub enum Control {
 }
 
 /// Receives every accepted step of [`integrate`](crate::integrate::integrate).
+///
+/// `integrate` compiles its loop once per instruction set ([`crate::isa`]), and an observer
+/// is part of that loop only where LLVM inlines its `on_step`; otherwise each step calls
+/// a separate baseline copy. An observer that does work at every step of a costly system
+/// (a tally, a running statistic) marks `on_step` and what it calls `#[inline(always)]`:
+/// with `#[inline]` alone the vehicle's contact tally stayed a call per step, 10 % of a
+/// trajectory's time. One that acts rarely (a sampler) may keep its rare part out of line.
 pub trait Observer<X> {
     /// Called once per accepted step.
     fn on_step(&mut self, step: &Step<'_, X>) -> Control;
