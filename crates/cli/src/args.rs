@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand};
+use clap::{ArgMatches, Args, FromArgMatches, Parser, Subcommand};
 use ridechaos::output::{Figure, FigureFormat, Output};
 pub use ridechaos::setup::Method;
 use ridechaos::setup::{Setup, SimOptions};
@@ -30,39 +30,94 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// List every parameter with its unit, default and meaning.
-    Params(ParamsArgs),
+    Params(Deferred<ParamsArgs>),
     /// Integrate and record the time series of every coordinate and velocity.
-    Simulate(commands::simulate::SimulateArgs),
+    Simulate(Deferred<commands::simulate::SimulateArgs>),
     /// Stroboscopic Poincare section, one sample per forcing period.
-    Poincare(commands::poincare::PoincareArgs),
+    Poincare(Deferred<commands::poincare::PoincareArgs>),
     /// Power spectrum of one coordinate.
-    Spectrum(commands::spectrum::SpectrumArgs),
+    Spectrum(Deferred<commands::spectrum::SpectrumArgs>),
     /// Autocorrelation of one coordinate.
-    Autocorr(commands::autocorr::AutocorrArgs),
+    Autocorr(Deferred<commands::autocorr::AutocorrArgs>),
     /// Maximal Lyapunov exponent (or the first K) with its running estimate.
-    Lyapunov(commands::lyapunov::LyapunovArgs),
+    Lyapunov(Deferred<commands::lyapunov::LyapunovArgs>),
     /// The verdict on the motion, with its evidence.
-    Classify(commands::classify::ClassifyArgs),
+    Classify(Deferred<commands::classify::ClassifyArgs>),
     /// Body heave, pitch and roll time series side by side.
-    Modes(commands::modes::ModesArgs),
+    Modes(Deferred<commands::modes::ModesArgs>),
     /// A periodic orbit by Newton shooting, with its Floquet multipliers.
-    Orbit(commands::orbit::OrbitArgs),
+    Orbit(Deferred<commands::orbit::OrbitArgs>),
     /// Continuation of periodic orbits in a parameter, with their bifurcations.
-    Continuation(commands::continuation::ContinuationArgs),
+    Continuation(Deferred<commands::continuation::ContinuationArgs>),
     /// Bifurcation diagram over any parameter.
-    Bifurcation(commands::bifurcation::BifurcationArgs),
+    Bifurcation(Deferred<commands::bifurcation::BifurcationArgs>),
     /// Frequency response with jumps and hysteresis.
-    FrequencyResponse(commands::frequency_response::FrequencyResponseArgs),
+    FrequencyResponse(Deferred<commands::frequency_response::FrequencyResponseArgs>),
     /// Two-parameter map of verdicts.
-    Map(commands::map::MapArgs),
+    Map(Deferred<commands::map::MapArgs>),
     /// Join the folders of a sharded sweep.
-    Merge(commands::merge::MergeArgs),
+    Merge(Deferred<commands::merge::MergeArgs>),
     /// The paper's studies: data, figures and a report per figure.
-    Reproduce(commands::reproduce::ReproduceArgs),
+    Reproduce(Deferred<commands::reproduce::ReproduceArgs>),
     /// Ride comfort (ISO 2631-1) per seat, road holding and suspension travel per corner.
-    Ride(commands::ride::RideArgs),
+    Ride(Deferred<commands::ride::RideArgs>),
     /// Print a shell completion script: `ridechaos completions bash > ~/.local/share/bash-completion/completions/ridechaos`.
-    Completions(CompletionsArgs),
+    Completions(Deferred<CompletionsArgs>),
+}
+
+/// The arguments `T` of a subcommand, added to it only when that subcommand is parsed or its
+/// help printed ([`clap::Command::defer`]), so that one command does not build every other
+/// command's arguments first: that took most of the start-up's fresh memory (page faults).
+/// The subcommand's own description (the variant's doc comment) is kept.
+#[derive(Debug)]
+pub struct Deferred<T>(pub T);
+
+impl<T> std::ops::Deref for Deferred<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+impl<T: Args> Args for Deferred<T> {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        cmd.defer(add_args::<T>)
+    }
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        cmd.defer(add_args_for_update::<T>)
+    }
+    fn group_id() -> Option<clap::Id> {
+        T::group_id()
+    }
+}
+
+impl<T: FromArgMatches> FromArgMatches for Deferred<T> {
+    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
+        T::from_arg_matches(matches).map(Deferred)
+    }
+    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
+        self.0.update_from_arg_matches(matches)
+    }
+}
+
+/// `T`'s arguments added to `cmd`, whose description (set after the deferral) stays.
+fn add_args<T: Args>(cmd: clap::Command) -> clap::Command {
+    keep_description(cmd, T::augment_args)
+}
+
+/// As [`add_args`], for updates.
+fn add_args_for_update<T: Args>(cmd: clap::Command) -> clap::Command {
+    keep_description(cmd, T::augment_args_for_update)
+}
+
+/// `add(cmd)` with the description `cmd` had.
+fn keep_description(cmd: clap::Command, add: fn(clap::Command) -> clap::Command) -> clap::Command {
+    use clap::builder::Resettable;
+    let kept = |text: Option<&clap::builder::StyledStr>| {
+        text.cloned().map_or(Resettable::Reset, Resettable::Value)
+    };
+    let (about, long_about) = (kept(cmd.get_about()), kept(cmd.get_long_about()));
+    add(cmd).about(about).long_about(long_about)
 }
 
 #[derive(Debug, Args)]
@@ -302,5 +357,16 @@ impl DirectionArg {
             DirectionArg::Up => Direction::Up,
             DirectionArg::Down => Direction::Down,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// clap's own checks of every command, their deferred arguments included.
+    #[test]
+    fn the_command_line_is_consistent() {
+        super::Cli::command().debug_assert();
     }
 }

@@ -54,6 +54,29 @@ fn completions_name_the_commands_for_each_shell() {
     assert!(zsh.starts_with("#compdef ridechaos"));
     let out = ridechaos().args(["completions", "cmd"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
+    // Each command's arguments are added only when it runs (deferred): the scripts still
+    // complete them.
+    for option in ["--samples-per-period", "--param", "--direction", "--figure"] {
+        assert!(bash.contains(option) && zsh.contains(option), "{option}");
+    }
+}
+
+#[test]
+fn a_command_keeps_its_description_and_arguments_when_they_are_added_late() {
+    let help = stdout(&["simulate", "--help"]);
+    assert_eq!(
+        help.lines().next(),
+        Some("Integrate and record the time series of every coordinate and velocity")
+    );
+    assert!(help.contains("--samples-per-period") && help.contains("--accelerations"));
+    // A misspelt option of a command is still named with its suggestion.
+    let out = ridechaos()
+        .args(["simulate", "--samples-per-perod", "2"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(message.contains("--samples-per-period"), "{message}");
 }
 
 #[test]
