@@ -8,7 +8,7 @@
 //! The road is tabulated and every call is at one of its stage times, as in RK4 sweeps.
 use ridechaos_core::lanes::Bundle;
 use ridechaos_core::{Linearized, System};
-use ridechaos_models::vehicle::{Params, Seats, Vehicle, VehicleEnsemble, STATE_LEN};
+use ridechaos_models::vehicle::{Params, Seats, SineRoad, Vehicle, VehicleEnsemble, STATE_LEN};
 
 fn main() {
     let mut v = Vehicle::new(&Params::default(), Seats::all()).unwrap();
@@ -86,7 +86,10 @@ fn lanes<const L: usize>(
     y: &[f64; STATE_LEN],
     n: u64,
     stage_time: impl Fn(u64) -> f64,
-) -> f64 {
+) -> f64
+where
+    for<'a> VehicleEnsemble<'a, SineRoad, L>: System<State = Bundle<STATE_LEN, L>>,
+{
     let vehicles = vec![vehicle; L];
     let ensemble = VehicleEnsemble::<_, L>::new(&vehicles).unwrap();
     let mut y = Bundle::<STATE_LEN, L>::from_lanes(&[*y]);

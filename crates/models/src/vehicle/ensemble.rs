@@ -14,7 +14,7 @@ use ridechaos_core::simulation::{simulate_from, simulate_lanes, Trajectory, Wind
 use ridechaos_core::{IntegrationError, State, System};
 
 use super::equations::Coefficients;
-use super::isa::Isa;
+use super::isa::{Isa, Kernels, TangentKernels};
 use super::model::{FullVehicle, VehicleState, STATE_LEN};
 use super::road::{Road, RoadTable};
 
@@ -137,21 +137,12 @@ impl<'a, R: Road, const L: usize> VehicleEnsemble<'a, R, L> {
         }
         then(&height, &rate)
     }
-
-    #[inline(always)]
-    fn evaluate(
-        &self,
-        height: &[Pack<L>; 4],
-        rate: &[Pack<L>; 4],
-        y: &[Pack<L>; STATE_LEN],
-        out: &mut [Pack<L>; STATE_LEN],
-    ) {
-        self.isa
-            .derivative_into(&self.coefficients, height, rate, y, out)
-    }
 }
 
-impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
+impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L>
+where
+    Pack<L>: Kernels,
+{
     type State = Bundle<STATE_LEN, L>;
 
     #[inline]
@@ -164,7 +155,8 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
     #[inline(always)]
     fn rhs_into(&self, t: f64, y: &Self::State, out: &mut Self::State) {
         self.with_road_inputs(t, |height, rate| {
-            self.evaluate(height, rate, &y.0, &mut out.0)
+            self.isa
+                .derivative_into(&self.coefficients, height, rate, &y.0, &mut out.0)
         })
     }
 
@@ -182,7 +174,10 @@ impl<R: Road, const L: usize> System for VehicleEnsemble<'_, R, L> {
 /// carries one for a vehicle alone (the same bits).
 struct TangentEnsemble<'e, 'a, R: Road, const L: usize>(&'e VehicleEnsemble<'a, R, L>);
 
-impl<R: Road, const L: usize> System for TangentEnsemble<'_, '_, R, L> {
+impl<R: Road, const L: usize> System for TangentEnsemble<'_, '_, R, L>
+where
+    Pack<L>: TangentKernels,
+{
     type State = TangentLanes<STATE_LEN, L>;
 
     #[inline]
@@ -278,7 +273,10 @@ fn exponents_in_lanes<R: Road, const L: usize>(
     t1: f64,
     starts: &[VehicleState],
     settings: &LyapunovSettings,
-) -> Option<Vec<Result<LyapunovExponents, IntegrationError>>> {
+) -> Option<Vec<Result<LyapunovExponents, IntegrationError>>>
+where
+    Pack<L>: TangentKernels,
+{
     let ensemble = VehicleEnsemble::<R, L>::new(group)?;
     let dim = ensemble.dim;
     max_exponents_in_lanes(&TangentEnsemble(&ensemble), dim, t1, starts, settings)
@@ -325,7 +323,10 @@ fn in_lanes<R: Road, const L: usize>(
     integrator: &Integrator,
     starts: &[VehicleState],
     window: &Window,
-) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>> {
+) -> Vec<Result<Trajectory<VehicleState>, IntegrationError>>
+where
+    Pack<L>: Kernels,
+{
     let ensemble = VehicleEnsemble::<R, L>::new(group).expect("vehicles that share lanes");
     let y0 = Bundle::from_lanes(starts);
     simulate_lanes(&ensemble, integrator, 0.0, y0, window, group.len())

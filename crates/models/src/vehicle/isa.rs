@@ -2,9 +2,15 @@
 //! [`ridechaos_core::isa`] allows). Each choice is a copy of the same code (`equations.rs`)
 //! compiled with more registers and instructions; every operation is exactly rounded and none
 //! is fused, so every choice gives the same bits.
+//!
+//! Every copy is an ordinary function of this crate for one lane type (`f64`, `Pack<4>`,
+//! `Pack<8>`), compiled here once. Programs that use the model call it; a copy generic over
+//! the lane type would be compiled again in each crate that uses it, and its inlined
+//! baseline in each of their code-generation units (four times the build time of the
+//! workspace's tests, measured).
 
 use ridechaos_core::isa;
-use ridechaos_core::lanes::Lane;
+use ridechaos_core::lanes::{Lane, Pack};
 
 use super::equations::Coefficients;
 use super::model::{VehicleState, STATE_LEN};
@@ -45,7 +51,7 @@ impl Isa {
 
     /// [`Coefficients::derivative_into`] compiled for this instruction set.
     #[inline(always)]
-    pub fn derivative_into<T: Lane>(
+    pub fn derivative_into<T: Kernels>(
         self,
         c: &Coefficients<T>,
         height: &[T; 4],
@@ -53,55 +59,62 @@ impl Isa {
         y: &[T; STATE_LEN],
         out: &mut [T; STATE_LEN],
     ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            // SAFETY: the instruction set was detected on this processor.
-            match self {
-                Isa::Avx512 => unsafe { return derivative_avx512(c, height, rate, y, out) },
-                Isa::Avx2 => unsafe { return derivative_avx2(c, height, rate, y, out) },
-                Isa::Baseline => {}
-            }
-        }
-        c.derivative_into(height, rate, y, out)
+        T::derivative_into(self, c, height, rate, y, out)
     }
 
-    /// [`Coefficients::tyre_forces`] compiled for this instruction set (256-bit registers at
-    /// most: the four corners side by side).
+    /// [`tangent_into`] compiled for this instruction set.
     #[inline(always)]
-    pub fn tyre_forces<T: Lane>(
+    #[allow(clippy::too_many_arguments)]
+    pub fn tangent_into<T: TangentKernels>(
         self,
         c: &Coefficients<T>,
         height: &[T; 4],
         rate: &[T; 4],
         y: &[T; STATE_LEN],
-    ) -> [T; 4] {
+        v: &[T; STATE_LEN],
+        f_out: &mut [T; STATE_LEN],
+        jv_out: &mut [T; STATE_LEN],
+    ) {
+        T::tangent_into(self, c, height, rate, y, v, f_out, jv_out)
+    }
+
+    /// [`Coefficients::tyre_forces`] of one vehicle compiled for this instruction set
+    /// (256-bit registers at most: the four corners side by side).
+    #[inline(always)]
+    pub fn tyre_forces(
+        self,
+        c: &Coefficients<f64>,
+        height: &[f64; 4],
+        rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+    ) -> [f64; 4] {
         #[cfg(target_arch = "x86_64")]
         if self.is_wide() {
             // SAFETY: the instruction set was detected on this processor.
-            return unsafe { tyre_forces_avx2(c, height, rate, y) };
+            return unsafe { one_vehicle::tyre_forces_avx2(c, height, rate, y) };
         }
-        c.tyre_forces(height, rate, y)
+        one_vehicle::tyre_forces(c, height, rate, y)
     }
 
-    /// [`Coefficients::linearize_into`] compiled for this instruction set (256-bit registers
-    /// at most: the tangent path serves one vehicle at a time).
+    /// [`Coefficients::linearize_into`] of one vehicle compiled for this instruction set
+    /// (256-bit registers at most: the tangent path serves one vehicle at a time).
     #[inline(always)]
-    pub fn linearize_into<T: Lane>(
+    pub fn linearize_into(
         self,
-        c: &Coefficients<T>,
-        height: &[T; 4],
-        rate: &[T; 4],
-        y: &[T; STATE_LEN],
-        out: &mut [T; STATE_LEN],
-        factors: &mut Factors<T>,
+        c: &Coefficients<f64>,
+        height: &[f64; 4],
+        rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+        out: &mut [f64; STATE_LEN],
+        factors: &mut Factors,
     ) {
         #[cfg(target_arch = "x86_64")]
         if self.is_wide() {
             // SAFETY: the instruction set was detected on this processor (AVX-512 implies
             // AVX2).
-            return unsafe { linearize_avx2(c, height, rate, y, out, factors) };
+            return unsafe { one_vehicle::linearize_avx2(c, height, rate, y, out, factors) };
         }
-        c.linearize_into(height, rate, y, out, factors)
+        one_vehicle::linearize(c, height, rate, y, out, factors)
     }
 
     /// [`jvps_into`] compiled for this instruction set (256-bit registers at most: one
@@ -118,34 +131,11 @@ impl Isa {
         if self.is_wide() {
             // SAFETY: the instruction set was detected on this processor (AVX-512 implies
             // AVX2).
-            return unsafe { jvps_avx2(c, f, vs, out) };
+            return unsafe { one_vehicle::jvps_avx2(c, f, vs, out) };
         }
-        jvps_into(c, f, vs, out)
+        one_vehicle::jvps(c, f, vs, out)
     }
 }
-
-/// Copies of one function compiled for other instruction sets: for each `name: "features"`,
-/// an `unsafe fn name` with the signature and body in braces, compiled with those target
-/// features and never inlined (the callers above choose one at run time). A caller must make
-/// sure the processor has the features.
-macro_rules! compiled_for {
-    ([$($name:ident: $features:literal),+ $(,)?] $function:tt) => {
-        $(compiled_for!(@one $name, $features, $function);)+
-    };
-    (@one $name:ident, $features:literal, { $(#[$attr:meta])* fn $($signature:tt)* }) => {
-        $(#[$attr])*
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = $features)]
-        #[inline(never)]
-        unsafe fn $name $($signature)*
-    };
-}
-
-compiled_for!([jvps_avx2: "avx2"] {
-    fn (c: &Coefficients<f64>, f: &Factors, vs: &[VehicleState], out: &mut [VehicleState]) {
-        jvps_into(c, f, vs, out)
-    }
-});
 
 /// `f(y)` into `f_out` and `J v` into `jv_out` from one linearisation (lanes of
 /// vehicles, for the tangent dynamics in lanes); the bits of
@@ -166,82 +156,266 @@ pub(super) fn tangent_into<T: Lane>(
     jvp_into(c, &factors, v, jv_out);
 }
 
-impl Isa {
-    /// [`tangent_into`] compiled for this instruction set.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub fn tangent_into<T: Lane>(
-        self,
-        c: &Coefficients<T>,
-        height: &[T; 4],
-        rate: &[T; 4],
-        y: &[T; STATE_LEN],
-        v: &[T; STATE_LEN],
-        f_out: &mut [T; STATE_LEN],
-        jv_out: &mut [T; STATE_LEN],
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            // SAFETY: `detect` chose an instruction set the processor has.
-            match self {
-                Isa::Avx512 => unsafe {
-                    return tangent_avx512(c, height, rate, y, v, f_out, jv_out);
-                },
-                Isa::Avx2 => unsafe {
-                    return tangent_avx2(c, height, rate, y, v, f_out, jv_out);
-                },
-                Isa::Baseline => {}
-            }
-        }
-        tangent_into(c, height, rate, y, v, f_out, jv_out)
-    }
+/// The lane types of the model's right-hand side: one vehicle (`f64`), and four or eight
+/// vehicles side by side (`Pack`). For each, the right-hand side's copies for every
+/// instruction set are ordinary functions of this crate, compiled here once: programs that
+/// use the model call them instead of compiling them again for themselves, as they would
+/// functions generic over the lane type.
+pub(super) trait Kernels: Lane {
+    /// [`Coefficients::derivative_into`] compiled for `isa`.
+    fn derivative_into(
+        isa: Isa,
+        c: &Coefficients<Self>,
+        height: &[Self; 4],
+        rate: &[Self; 4],
+        y: &[Self; STATE_LEN],
+        out: &mut [Self; STATE_LEN],
+    );
 }
 
-compiled_for!([tangent_avx512: "avx512f,avx512vl", tangent_avx2: "avx2"] {
+/// The lane types of the tangent dynamics in lanes (four or eight vehicles side by side),
+/// compiled here once as [`Kernels`] are.
+pub(super) trait TangentKernels: Kernels {
+    /// [`tangent_into`] compiled for `isa`.
     #[allow(clippy::too_many_arguments)]
-    fn <T: Lane>(
-        c: &Coefficients<T>,
-        height: &[T; 4],
-        rate: &[T; 4],
-        y: &[T; STATE_LEN],
-        v: &[T; STATE_LEN],
-        f_out: &mut [T; STATE_LEN],
-        jv_out: &mut [T; STATE_LEN],
-    ) {
-        tangent_into(c, height, rate, y, v, f_out, jv_out)
-    }
-});
+    fn tangent_into(
+        isa: Isa,
+        c: &Coefficients<Self>,
+        height: &[Self; 4],
+        rate: &[Self; 4],
+        y: &[Self; STATE_LEN],
+        v: &[Self; STATE_LEN],
+        f_out: &mut [Self; STATE_LEN],
+        jv_out: &mut [Self; STATE_LEN],
+    );
+}
 
-compiled_for!([derivative_avx512: "avx512f,avx512vl", derivative_avx2: "avx2"] {
-    fn <T: Lane>(
-        c: &Coefficients<T>,
-        height: &[T; 4],
-        rate: &[T; 4],
-        y: &[T; STATE_LEN],
-        out: &mut [T; STATE_LEN],
-    ) {
-        c.derivative_into(height, rate, y, out)
-    }
-});
+/// Copies of one function compiled for other instruction sets: for each `name: "features"`,
+/// an `unsafe fn name` with the signature and body in braces, compiled with those target
+/// features and never inlined (the callers above choose one at run time). A caller must make
+/// sure the processor has the features.
+macro_rules! compiled_for {
+    ([$($name:ident: $features:literal),+ $(,)?] $function:tt) => {
+        $(compiled_for!(@one $name, $features, $function);)+
+    };
+    (@one $name:ident, $features:literal, { $(#[$attr:meta])* fn $($signature:tt)* }) => {
+        $(#[$attr])*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        #[inline(never)]
+        pub(super) unsafe fn $name $($signature)*
+    };
+}
 
-compiled_for!([tyre_forces_avx2: "avx2"] {
-    fn <T: Lane>(c: &Coefficients<T>, height: &[T; 4], rate: &[T; 4], y: &[T; STATE_LEN]) -> [T; 4] {
+/// The right-hand side of `$lane` for every instruction set, in module `$module`, and its
+/// [`Kernels`] implementation choosing one.
+macro_rules! rhs_kernels {
+    ($lane:ty, $module:ident) => {
+        mod $module {
+            use super::*;
+
+            /// The baseline copy.
+            #[inline(never)]
+            pub(super) fn derivative(
+                c: &Coefficients<$lane>,
+                height: &[$lane; 4],
+                rate: &[$lane; 4],
+                y: &[$lane; STATE_LEN],
+                out: &mut [$lane; STATE_LEN],
+            ) {
+                c.derivative_into(height, rate, y, out)
+            }
+
+            compiled_for!([derivative_avx512: "avx512f,avx512vl", derivative_avx2: "avx2"] {
+                fn (
+                    c: &Coefficients<$lane>,
+                    height: &[$lane; 4],
+                    rate: &[$lane; 4],
+                    y: &[$lane; STATE_LEN],
+                    out: &mut [$lane; STATE_LEN],
+                ) {
+                    c.derivative_into(height, rate, y, out)
+                }
+            });
+        }
+
+        impl Kernels for $lane {
+            #[inline(always)]
+            fn derivative_into(
+                isa: Isa,
+                c: &Coefficients<$lane>,
+                height: &[$lane; 4],
+                rate: &[$lane; 4],
+                y: &[$lane; STATE_LEN],
+                out: &mut [$lane; STATE_LEN],
+            ) {
+                #[cfg(target_arch = "x86_64")]
+                {
+                    // SAFETY: the instruction set was detected on this processor.
+                    match isa {
+                        Isa::Avx512 => unsafe {
+                            return $module::derivative_avx512(c, height, rate, y, out);
+                        },
+                        Isa::Avx2 => unsafe {
+                            return $module::derivative_avx2(c, height, rate, y, out);
+                        },
+                        Isa::Baseline => {}
+                    }
+                }
+                $module::derivative(c, height, rate, y, out)
+            }
+        }
+    };
+}
+
+/// [`rhs_kernels`] and the tangent dynamics of `$lane` for every instruction set, in
+/// module `$module`, and its [`TangentKernels`] implementation choosing one.
+macro_rules! lanes_kernels {
+    ($lane:ty, $module:ident, $tangent_module:ident) => {
+        rhs_kernels!($lane, $module);
+
+        mod $tangent_module {
+            use super::*;
+
+            /// The baseline copy.
+            #[inline(never)]
+            #[allow(clippy::too_many_arguments)]
+            pub(super) fn tangent(
+                c: &Coefficients<$lane>,
+                height: &[$lane; 4],
+                rate: &[$lane; 4],
+                y: &[$lane; STATE_LEN],
+                v: &[$lane; STATE_LEN],
+                f_out: &mut [$lane; STATE_LEN],
+                jv_out: &mut [$lane; STATE_LEN],
+            ) {
+                tangent_into(c, height, rate, y, v, f_out, jv_out)
+            }
+
+            compiled_for!([tangent_avx512: "avx512f,avx512vl", tangent_avx2: "avx2"] {
+                #[allow(clippy::too_many_arguments)]
+                fn (
+                    c: &Coefficients<$lane>,
+                    height: &[$lane; 4],
+                    rate: &[$lane; 4],
+                    y: &[$lane; STATE_LEN],
+                    v: &[$lane; STATE_LEN],
+                    f_out: &mut [$lane; STATE_LEN],
+                    jv_out: &mut [$lane; STATE_LEN],
+                ) {
+                    tangent_into(c, height, rate, y, v, f_out, jv_out)
+                }
+            });
+        }
+
+        impl TangentKernels for $lane {
+            #[inline(always)]
+            fn tangent_into(
+                isa: Isa,
+                c: &Coefficients<$lane>,
+                height: &[$lane; 4],
+                rate: &[$lane; 4],
+                y: &[$lane; STATE_LEN],
+                v: &[$lane; STATE_LEN],
+                f_out: &mut [$lane; STATE_LEN],
+                jv_out: &mut [$lane; STATE_LEN],
+            ) {
+                #[cfg(target_arch = "x86_64")]
+                {
+                    // SAFETY: the instruction set was detected on this processor.
+                    match isa {
+                        Isa::Avx512 => unsafe {
+                            return $tangent_module::tangent_avx512(
+                                c, height, rate, y, v, f_out, jv_out,
+                            );
+                        },
+                        Isa::Avx2 => unsafe {
+                            return $tangent_module::tangent_avx2(
+                                c, height, rate, y, v, f_out, jv_out,
+                            );
+                        },
+                        Isa::Baseline => {}
+                    }
+                }
+                $tangent_module::tangent(c, height, rate, y, v, f_out, jv_out)
+            }
+        }
+    };
+}
+
+rhs_kernels!(f64, one_vehicle_rhs);
+lanes_kernels!(Pack<4>, four_vehicles, four_vehicles_tangent);
+lanes_kernels!(Pack<8>, eight_vehicles, eight_vehicles_tangent);
+
+/// One vehicle's tyre forces, linearisation and `J v` for every instruction set.
+mod one_vehicle {
+    use super::*;
+
+    /// The baseline copy of [`Coefficients::tyre_forces`].
+    #[inline(never)]
+    pub(super) fn tyre_forces(
+        c: &Coefficients<f64>,
+        height: &[f64; 4],
+        rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+    ) -> [f64; 4] {
         c.tyre_forces(height, rate, y)
     }
-});
 
-compiled_for!([linearize_avx2: "avx2"] {
-    fn <T: Lane>(
-        c: &Coefficients<T>,
-        height: &[T; 4],
-        rate: &[T; 4],
-        y: &[T; STATE_LEN],
-        out: &mut [T; STATE_LEN],
-        factors: &mut Factors<T>,
+    /// The baseline copy of [`Coefficients::linearize_into`].
+    #[inline(never)]
+    pub(super) fn linearize(
+        c: &Coefficients<f64>,
+        height: &[f64; 4],
+        rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+        out: &mut [f64; STATE_LEN],
+        factors: &mut Factors,
     ) {
         c.linearize_into(height, rate, y, out, factors)
     }
-});
+
+    /// The baseline copy of [`jvps_into`].
+    #[inline(never)]
+    pub(super) fn jvps(
+        c: &Coefficients<f64>,
+        f: &Factors,
+        vs: &[VehicleState],
+        out: &mut [VehicleState],
+    ) {
+        jvps_into(c, f, vs, out)
+    }
+
+    compiled_for!([tyre_forces_avx2: "avx2"] {
+        fn (
+            c: &Coefficients<f64>,
+            height: &[f64; 4],
+            rate: &[f64; 4],
+            y: &[f64; STATE_LEN],
+        ) -> [f64; 4] {
+            c.tyre_forces(height, rate, y)
+        }
+    });
+
+    compiled_for!([linearize_avx2: "avx2"] {
+        fn (
+            c: &Coefficients<f64>,
+            height: &[f64; 4],
+            rate: &[f64; 4],
+            y: &[f64; STATE_LEN],
+            out: &mut [f64; STATE_LEN],
+            factors: &mut Factors,
+        ) {
+            c.linearize_into(height, rate, y, out, factors)
+        }
+    });
+
+    compiled_for!([jvps_avx2: "avx2"] {
+        fn (c: &Coefficients<f64>, f: &Factors, vs: &[VehicleState], out: &mut [VehicleState]) {
+            jvps_into(c, f, vs, out)
+        }
+    });
+}
 
 #[cfg(test)]
 mod tests {
