@@ -4,6 +4,8 @@
 # Usage: scripts/bench.sh [OUT_DIR]
 #   PEER=path/to/peer (default ../shared/peer)   REPRODUCE=1 also times `reproduce --figure all`
 #   CRITERION=1 also runs `cargo bench -p ridechaos-models --bench vehicle`
+# It also times the trajectory, exponent and sweep with the narrower instruction sets
+# (RIDECHAOS_ISA=avx2 where AVX-512 is in use, as on Intel processors; RIDECHAOS_ISA=baseline).
 # The machine may be shared: each ridechaos study is the best of REPS runs (default 3), and
 # the yardsticks run before and after them, the better of the two runs counting.
 set -euo pipefail
@@ -86,6 +88,26 @@ fig5=$secs
 if [ "${REPRODUCE:-0}" = 1 ]; then
   reps=1 best reproduce-all reproduce --figure all
 fi
+# The same studies with narrower instructions (RIDECHAOS_ISA: the same bytes, other speeds):
+# AVX2 with four lanes, what Intel processors use, when this one uses AVX-512; the baseline.
+used=$(sed -nE 's/.*"instructions": "([a-z0-9]+)".*/\1/p' "$out/trajectory-1000T/manifest.json")
+narrower=()
+[ "$used" = avx512 ] && narrower+=(avx2)
+[ "$used" != baseline ] && narrower+=(baseline)
+declare -A narrow_traj narrow_mle narrow_sweep
+for isa in "${narrower[@]}"; do
+  export RIDECHAOS_ISA=$isa
+  best "trajectory-1000T-$isa" simulate --transient 0 --periods 1000 --samples-per-period 1 \
+    --no-figure
+  narrow_traj[$isa]=$secs
+  best "lyapunov-300+1000T-$isa" lyapunov --transient 300 --periods 1000
+  narrow_mle[$isa]=$secs
+  best "sweep-121x500T-$isa" bifurcation --param phase_fr --from 0 --to 360 --step 3 \
+    --mode independent --coord z_s --transient 300 --periods 200
+  narrow_sweep[$isa]=$secs
+  unset RIDECHAOS_ISA
+done
+
 # One trajectory in the process, as the yardsticks time theirs: no process start, no
 # recording, no contact tally, no files (the library's `simulate`, tabulated road).
 cargo build --release --locked -q -p ridechaos-models --features examples --example lanes_speed
@@ -131,6 +153,14 @@ printf '                               %6s x the bound at the RHS cost of its RK
 printf '  figure 6, 361 x 500 T        %6.2f s, %s x numba (121-point sweep scaled by 361/121)   [<= 2.5 s]\n' \
   "$fig6" "$(ratio "$(awk -v s="$(num sweep_121x500T_s)" 'BEGIN { print s * 361 / 121 }')" "$fig6")"
 printf '  figure 5 up and down         %6.2f s   [<= 10 s]\n' "$fig5"
+echo "  instructions used: $used"
+for isa in "${narrower[@]}"; do
+  printf '  with RIDECHAOS_ISA=%-9s trajectory %s x numba, exponent %s x numba, sweep %s x numba, %s x scalar bound\n' \
+    "$isa" "$(ratio "$(num trajectory_1000T_s)" "${narrow_traj[$isa]}")" \
+    "$(ratio "$(num mle_300_1000T_s)" "${narrow_mle[$isa]}")" \
+    "$(ratio "$(num sweep_121x500T_s)" "${narrow_sweep[$isa]}")" \
+    "$(ratio "$bound" "${narrow_sweep[$isa]}")"
+done
 printf '  peak RSS 361 / 3601 points   %d / %d kB   [flat]\n' "$rss361" "$rss3601"
 if [ "${CRITERION:-0}" = 1 ]; then
   cargo bench -q -p ridechaos-models --features bench --bench vehicle 2>/dev/null | grep -E 'time:|^[a-z]' || true

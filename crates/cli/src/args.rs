@@ -20,7 +20,10 @@ use crate::commands;
     name = "ridechaos",
     version,
     after_help = "Run `ridechaos <COMMAND> --help` for the options of a command. The model is \
-                  described in docs/model.md, the analyses in docs/analyses.md."
+                  described in docs/model.md, the analyses in docs/analyses.md.\n\n\
+                  Environment: RIDECHAOS_ISA=auto|avx512|avx2|baseline chooses the widest \
+                  vector instructions used (default auto: AVX-512 on AMD processors that have \
+                  it, else AVX2); every choice gives the same bytes, only the speed differs."
 )]
 pub struct Cli {
     #[command(subcommand)]

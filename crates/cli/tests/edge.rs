@@ -547,3 +547,101 @@ fn sweeps_never_replace_a_folder_of_other_files_without_force() {
     );
     assert!(!tmp.path().join("data/notes.txt").exists());
 }
+
+/// `RIDECHAOS_ISA`: every choice this processor has writes the bytes of the default (one
+/// vehicle, its exponent by the tangent dynamics, and a sweep in lanes of four or eight);
+/// a choice it lacks and an unknown name are refused, named, with no folder written.
+#[test]
+fn every_instruction_set_choice_writes_the_default_bytes() {
+    use ridechaos::core::isa::Widest;
+    let dir = tempfile::tempdir().unwrap();
+    let runs = [
+        "simulate --transient 0 --periods 20",
+        "lyapunov --transient 20 --periods 60",
+        "bifurcation --param phase_fr --from 0 --to 360 --step 30 --mode independent --coord z_s \
+         --transient 20 --periods 10",
+    ];
+    // Every file but the manifest (which holds the command and the elapsed time).
+    let files = |out: &Path| -> Vec<(String, Vec<u8>)> {
+        listing(out)
+            .into_iter()
+            .filter(|name| name != "manifest.json")
+            .map(|name| {
+                let bytes = fs::read(out.join(&name)).unwrap();
+                (name, bytes)
+            })
+            .collect()
+    };
+    for (k, args) in runs.iter().enumerate() {
+        let run = |isa: Option<&str>| {
+            let out = dir
+                .path()
+                .join(format!("run{k}-{}", isa.unwrap_or("unset")));
+            let mut cmd = ridechaos();
+            cmd.args(args.split_whitespace()).arg("--out").arg(&out);
+            match isa {
+                Some(isa) => cmd.env("RIDECHAOS_ISA", isa),
+                None => cmd.env_remove("RIDECHAOS_ISA"),
+            };
+            (cmd.output().expect("runs"), out)
+        };
+        let (default, out) = run(None);
+        assert!(
+            default.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&default.stderr)
+        );
+        let expected = files(&out);
+        assert!(expected.len() >= 2, "{args:?} wrote {expected:?}");
+        for widest in Widest::ALL {
+            let (output, out) = run(Some(widest.name()));
+            if widest.is_available() {
+                assert!(
+                    output.status.success(),
+                    "{widest}: {}",
+                    String::from_utf8_lossy(&output.stderr)
+                );
+                assert!(
+                    files(&out) == expected,
+                    "{args:?} under {widest}: other bytes"
+                );
+                // The manifest says which instructions ran: the choice itself where it names
+                // them.
+                let manifest: Value =
+                    serde_json::from_slice(&fs::read(out.join("manifest.json")).unwrap()).unwrap();
+                let used = manifest["timing"]["instructions"]
+                    .as_str()
+                    .unwrap()
+                    .to_string();
+                assert!(
+                    ["avx512", "avx2", "baseline"].contains(&used.as_str()),
+                    "{used}"
+                );
+                if widest != Widest::Auto {
+                    assert_eq!(used, widest.name(), "{args:?}");
+                }
+            } else {
+                let stderr = assert_refused(
+                    &output,
+                    &["RIDECHAOS_ISA", widest.name(), "this processor has no"],
+                );
+                assert!(!out.exists(), "{stderr}");
+            }
+        }
+    }
+    let (output, out) = {
+        let out = dir.path().join("unknown");
+        let output = ridechaos()
+            .args(["simulate", "--periods", "1", "--out"])
+            .arg(&out)
+            .env("RIDECHAOS_ISA", "sse9")
+            .output()
+            .unwrap();
+        (output, out)
+    };
+    assert_refused(
+        &output,
+        &["RIDECHAOS_ISA", "\"sse9\"", "auto, avx512, avx2, baseline"],
+    );
+    assert!(!out.exists());
+}

@@ -91,14 +91,19 @@ impl FileEntry {
 pub struct Timing {
     /// Wall-clock seconds the command took.
     pub elapsed_s: f64,
+    /// The widest vector instructions the run used (`avx512`, `avx2` or `baseline`; see
+    /// [`ridechaos_core::isa`]): they change the speed, never the results. Empty in
+    /// manifests written before it was recorded.
+    #[serde(default)]
+    pub instructions: String,
 }
 
 /// The contents of `manifest.json`.
 ///
 /// The JSON is pretty-printed with struct fields in declaration order and the keys of every
 /// JSON object inside `parameters`, `integrator` and `extra` sorted, so the same run gives the
-/// same bytes. The one exception is the `timing` object (`elapsed_s`), which differs from run
-/// to run and must be left out of byte comparisons; [`Manifest::to_comparable_json_bytes`]
+/// same bytes. The one exception is the `timing` object (`elapsed_s`, and the instructions
+/// used), which differs from run to run and must be left out of byte comparisons; [`Manifest::to_comparable_json_bytes`]
 /// gives the manifest without it. The manifest holds no timestamps.
 ///
 /// ```
@@ -210,7 +215,10 @@ impl Manifest {
             extra: Value::Null,
             files: Vec::new(),
             columns: BTreeMap::new(),
-            timing: Timing { elapsed_s: 0.0 },
+            timing: Timing {
+                elapsed_s: 0.0,
+                instructions: ridechaos_core::isa::in_use().name().to_string(),
+            },
         }
     }
 

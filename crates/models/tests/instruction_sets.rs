@@ -1,13 +1,14 @@
-//! The baseline instruction set and the processor's widest give the same bytes: one vehicle
+//! The baseline instruction set, AVX2 and the processor's widest give the same bytes: one vehicle
 //! alone (fixed and adaptive steps, with the contact tally), vehicles in four and eight SIMD
 //! lanes, and the maximal Lyapunov exponent by the tangent-linear model, alone and in lanes.
-//! The choice is global: while the baseline half runs, the other tests of this program run on
-//! the baseline too, which changes none of their results (the claim checked here).
+//! The choice is global: while the narrower runs go, the other tests of this program run on
+//! the narrower instructions too, which changes none of their results (the claim checked
+//! here).
 
 use crate::common::bits;
 use ridechaos_core::analysis::lyapunov::{max_exponent, LyapunovSettings};
 use ridechaos_core::integrate::Integrator;
-use ridechaos_core::isa::set_baseline_only;
+use ridechaos_core::isa::{set_widest, Widest};
 use ridechaos_core::simulation::{simulate_from, simulate_from_observed, Window};
 use ridechaos_models::vehicle::{
     max_exponents, simulate_vehicles, ContactTally, LaneWidth, Params, Seats, TyreContact, Vehicle,
@@ -114,13 +115,19 @@ fn all_results() -> Vec<Vec<u64>> {
 
 #[test]
 fn every_instruction_set_gives_the_same_bytes() {
-    set_baseline_only(true);
+    // The baseline, AVX2 with four vehicles per lane group (Intel's choice), and the
+    // processor's own choice (AVX-512 with eight on an AMD processor that has it).
+    set_widest(Widest::Baseline);
     let baseline = all_results();
-    set_baseline_only(false);
+    set_widest(Widest::Avx2);
+    let avx2 = all_results();
+    set_widest(Widest::Auto);
     let widest = all_results();
-    assert_eq!(baseline.len(), widest.len());
-    for (i, (b, w)) in baseline.iter().zip(&widest).enumerate() {
-        assert!(b == w, "result {i} differs between instruction sets");
+    for other in [&avx2, &widest] {
+        assert_eq!(baseline.len(), other.len());
+        for (i, (b, w)) in baseline.iter().zip(other).enumerate() {
+            assert!(b == w, "result {i} differs between instruction sets");
+        }
     }
     // The runs are not trivial: one diverged lane per width and seat set, flights counted.
     let diverged = baseline

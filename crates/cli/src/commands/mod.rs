@@ -22,8 +22,12 @@ use ridechaos::sweep::staged::{self, Staged};
 
 use crate::args::{Cli, Command};
 
+/// The environment variable that restricts (or widens) the vector instructions used.
+pub const ISA_VARIABLE: &str = "RIDECHAOS_ISA";
+
 /// Run the chosen subcommand.
 pub fn run(cli: Cli) -> Result<()> {
+    choose_instruction_sets()?;
     match cli.command {
         Command::Params(args) => params::run(&args),
         Command::Simulate(args) => simulate::run(&args),
@@ -146,5 +150,36 @@ pub fn print_staged<S>(
             summary,
         } => committed(&out, elapsed_s, total, summary),
     }
+    Ok(())
+}
+
+/// Applies [`ISA_VARIABLE`] (`auto`, `avx512`, `avx2` or `baseline`; unset or empty:
+/// `auto`) before anything is computed. Every choice gives the same bytes; a choice this
+/// processor lacks, or an unknown name, is bad input.
+fn choose_instruction_sets() -> Result<()> {
+    use ridechaos::core::isa::{set_widest, Widest};
+    let Some(value) = std::env::var_os(ISA_VARIABLE) else {
+        return Ok(());
+    };
+    let value = value.to_string_lossy();
+    if value.trim().is_empty() {
+        return Ok(());
+    }
+    let widest: Widest = value
+        .parse()
+        .map_err(|e| ridechaos::bad_input(format!("{ISA_VARIABLE}: {e}")))?;
+    if !widest.is_available() {
+        let available: Vec<&str> = Widest::ALL
+            .into_iter()
+            .filter(|w| w.is_available())
+            .map(Widest::name)
+            .collect();
+        return Err(ridechaos::bad_input(format!(
+            "{ISA_VARIABLE}={widest}: this processor has no {widest} instructions; use one of \
+             {} (or unset it)",
+            available.join(", ")
+        )));
+    }
+    set_widest(widest);
     Ok(())
 }
