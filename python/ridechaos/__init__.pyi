@@ -35,6 +35,11 @@ class ParamInfo(TypedDict):
 def params() -> List[ParamInfo]:
     """Every vehicle parameter with its unit, the paper's default and its meaning."""
 
+def instructions(choice: Optional[str] = None) -> str:
+    """The widest vector instructions the calls use (``"avx512"``, ``"avx2"`` or
+    ``"baseline"``); with ``choice`` (``"auto"``, ``"avx512"``, ``"avx2"`` or ``"baseline"``)
+    chooses them first. Every choice gives the same results to the last bit."""
+
 def systems() -> List[str]:
     """The systems the analyses run on: ``"vehicle"`` and the validation problems."""
 

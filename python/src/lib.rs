@@ -237,6 +237,28 @@ fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     Ok(list)
 }
 
+/// The widest vector instructions the calls use: with `choice` (`"auto"`, `"avx512"`,
+/// `"avx2"` or `"baseline"`, as the command line's `RIDECHAOS_ISA`), chooses them for the
+/// calls from now on. Returns those in use (`"avx512"`, `"avx2"` or `"baseline"`). Every
+/// choice gives the same results to the last bit; only the speed differs.
+#[pyfunction]
+#[pyo3(signature = (choice=None))]
+fn instructions(choice: Option<&str>) -> PyResult<&'static str> {
+    use ridechaos::core::isa::{in_use, set_widest, Widest};
+    if let Some(choice) = choice {
+        let widest: Widest = choice
+            .parse()
+            .map_err(|e| PyValueError::new_err(format!("instructions: {e}")))?;
+        if !widest.is_available() {
+            return Err(PyValueError::new_err(format!(
+                "instructions: this processor has no {widest} instructions"
+            )));
+        }
+        set_widest(widest);
+    }
+    Ok(in_use().name())
+}
+
 /// The names of the systems every analysis runs on (`system=` of the calls).
 #[pyfunction]
 fn systems() -> Vec<&'static str> {
@@ -879,6 +901,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(systems, m)?)?;
+    m.add_function(wrap_pyfunction!(instructions, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(classify, m)?)?;
     m.add_function(wrap_pyfunction!(lyapunov, m)?)?;

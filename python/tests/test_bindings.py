@@ -57,6 +57,45 @@ def test_systems_names_the_vehicle_and_the_validation_problems():
     assert {"lorenz", "rossler", "duffing", "torus", "forced-linear"} <= set(rc.systems())
 
 
+def same_bits(a, b):
+    """Whether `a` and `b` (dicts, lists, arrays, numbers) hold the same values to the bit."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(
+            same_bits(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(same_bits(x, y) for x, y in zip(a, b))
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, float):
+        return isinstance(b, float) and np.float64(a).tobytes() == np.float64(b).tobytes()
+    return a == b
+
+
+def test_every_instruction_choice_gives_the_same_bits():
+    default = rc.instructions()
+    assert default in {"avx512", "avx2", "baseline"}
+    expected = rc.simulate(transient=5, periods=5)
+    sweep = dict(param="phase_fr", values=np.linspace(0, 360, 13), mode="independent",
+                 transient=5, periods=5)
+    expected_sweep = rc.bifurcation(**sweep)
+    try:
+        for choice in ["baseline", "avx2", "avx512", "auto"]:
+            try:
+                used = rc.instructions(choice)
+            except ValueError as e:
+                assert "this processor has no" in str(e)
+                continue
+            if choice != "auto":
+                assert used == choice
+            assert same_bits(rc.simulate(transient=5, periods=5), expected), choice
+            assert same_bits(rc.bifurcation(**sweep), expected_sweep), choice
+    finally:
+        rc.instructions("auto")
+    assert rc.instructions() == default
+    with pytest.raises(ValueError, match="auto, avx512, avx2, baseline"):
+        rc.instructions("sse9")
+
+
 # ----------------------------------------------------------------------- simulate
 
 
