@@ -6,8 +6,8 @@ use std::fmt;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicU8, Ordering};
 
-/// The widest instructions hot loops may use, chosen once per process (for the command
-/// line, by the environment variable `RIDECHAOS_ISA`: `auto`, `avx512`, `avx2` or
+/// The widest instructions hot loops may use, one choice for the whole process (for the
+/// command line, the environment variable `RIDECHAOS_ISA`: `auto`, `avx512`, `avx2` or
 /// `baseline`). Every choice gives the same bits; this exists to show that, and to measure
 /// on the machine at hand what each choice buys.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -77,8 +77,9 @@ impl FromStr for Widest {
 /// Set by [`set_widest`], as `Widest as u8`.
 static WIDEST: AtomicU8 = AtomicU8::new(Widest::Auto as u8);
 
-/// Restrict (or widen) the instructions chosen from now on; systems built before keep
-/// theirs. Results do not change.
+/// Restrict (or widen) the instructions chosen from now on: an integration loop chooses
+/// when it starts, a model's right-hand side when the model is built (so set this first).
+/// Results do not change.
 pub fn set_widest(widest: Widest) {
     WIDEST.store(widest as u8, Ordering::Relaxed);
 }
