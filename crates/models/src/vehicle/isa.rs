@@ -45,6 +45,7 @@ impl Isa {
     }
 
     /// Whether 256-bit (or wider) registers are in use.
+    #[cfg(target_arch = "x86_64")]
     pub fn is_wide(self) -> bool {
         self != Isa::Baseline
     }
@@ -249,6 +250,9 @@ macro_rules! rhs_kernels {
                 y: &[$lane; STATE_LEN],
                 out: &mut [$lane; STATE_LEN],
             ) {
+                // Elsewhere every choice is the baseline.
+                #[cfg(not(target_arch = "x86_64"))]
+                let _ = isa;
                 #[cfg(target_arch = "x86_64")]
                 {
                     // SAFETY: the instruction set was detected on this processor.
@@ -320,6 +324,9 @@ macro_rules! lanes_kernels {
                 f_out: &mut [$lane; STATE_LEN],
                 jv_out: &mut [$lane; STATE_LEN],
             ) {
+                // Elsewhere every choice is the baseline.
+                #[cfg(not(target_arch = "x86_64"))]
+                let _ = isa;
                 #[cfg(target_arch = "x86_64")]
                 {
                     // SAFETY: the instruction set was detected on this processor.
