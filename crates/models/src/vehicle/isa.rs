@@ -208,151 +208,82 @@ macro_rules! compiled_for {
     };
 }
 
-/// The right-hand side of `$lane` for every instruction set, in module `$module`, and its
-/// [`Kernels`] implementation choosing one.
-macro_rules! rhs_kernels {
-    ($lane:ty, $module:ident) => {
+/// `$body` (of the arguments `$arg: $ty`, where `L` is the lane type) for every instruction
+/// set and each `$lane`, in module `$module`: `baseline`, `avx512` and `avx2` copies, and the
+/// method `$method` of `$trait` for `$lane` choosing one of them.
+macro_rules! kernels {
+    ($trait:ident::$method:ident for [$($lane:ty => $module:ident),+ $(,)?]
+        $args:tt => $body:expr) => {
+        $(kernels!(@one $trait, $method, $lane, $module, $args, $body);)+
+    };
+    (@one $trait:ident, $method:ident, $lane:ty, $module:ident,
+        ($($arg:ident: $ty:ty),+ $(,)?), $body:expr) => {
         mod $module {
             use super::*;
 
-            /// The baseline copy.
-            #[inline(never)]
-            pub(super) fn derivative(
-                c: &Coefficients<$lane>,
-                height: &[$lane; 4],
-                rate: &[$lane; 4],
-                y: &[$lane; STATE_LEN],
-                out: &mut [$lane; STATE_LEN],
-            ) {
-                c.derivative_into(height, rate, y, out)
-            }
-
-            compiled_for!([derivative_avx512: "avx512f,avx512vl", derivative_avx2: "avx2"] {
-                fn (
-                    c: &Coefficients<$lane>,
-                    height: &[$lane; 4],
-                    rate: &[$lane; 4],
-                    y: &[$lane; STATE_LEN],
-                    out: &mut [$lane; STATE_LEN],
-                ) {
-                    c.derivative_into(height, rate, y, out)
-                }
-            });
-        }
-
-        impl Kernels for $lane {
-            #[inline(always)]
-            fn derivative_into(
-                isa: Isa,
-                c: &Coefficients<$lane>,
-                height: &[$lane; 4],
-                rate: &[$lane; 4],
-                y: &[$lane; STATE_LEN],
-                out: &mut [$lane; STATE_LEN],
-            ) {
-                // Elsewhere every choice is the baseline.
-                #[cfg(not(target_arch = "x86_64"))]
-                let _ = isa;
-                #[cfg(target_arch = "x86_64")]
-                {
-                    // SAFETY: the instruction set was detected on this processor.
-                    match isa {
-                        Isa::Avx512 => unsafe {
-                            return $module::derivative_avx512(c, height, rate, y, out);
-                        },
-                        Isa::Avx2 => unsafe {
-                            return $module::derivative_avx2(c, height, rate, y, out);
-                        },
-                        Isa::Baseline => {}
-                    }
-                }
-                $module::derivative(c, height, rate, y, out)
-            }
-        }
-    };
-}
-
-/// [`rhs_kernels`] and the tangent dynamics of `$lane` for every instruction set, in
-/// module `$module`, and its [`TangentKernels`] implementation choosing one.
-macro_rules! lanes_kernels {
-    ($lane:ty, $module:ident, $tangent_module:ident) => {
-        rhs_kernels!($lane, $module);
-
-        mod $tangent_module {
-            use super::*;
+            /// The lane type of this module's copies.
+            type L = $lane;
 
             /// The baseline copy.
             #[inline(never)]
             #[allow(clippy::too_many_arguments)]
-            pub(super) fn tangent(
-                c: &Coefficients<$lane>,
-                height: &[$lane; 4],
-                rate: &[$lane; 4],
-                y: &[$lane; STATE_LEN],
-                v: &[$lane; STATE_LEN],
-                f_out: &mut [$lane; STATE_LEN],
-                jv_out: &mut [$lane; STATE_LEN],
-            ) {
-                tangent_into(c, height, rate, y, v, f_out, jv_out)
+            pub(super) fn baseline($($arg: $ty),+) {
+                $body
             }
 
-            compiled_for!([tangent_avx512: "avx512f,avx512vl", tangent_avx2: "avx2"] {
+            compiled_for!([avx512: "avx512f,avx512vl", avx2: "avx2"] {
                 #[allow(clippy::too_many_arguments)]
-                fn (
-                    c: &Coefficients<$lane>,
-                    height: &[$lane; 4],
-                    rate: &[$lane; 4],
-                    y: &[$lane; STATE_LEN],
-                    v: &[$lane; STATE_LEN],
-                    f_out: &mut [$lane; STATE_LEN],
-                    jv_out: &mut [$lane; STATE_LEN],
-                ) {
-                    tangent_into(c, height, rate, y, v, f_out, jv_out)
+                fn ($($arg: $ty),+) {
+                    $body
                 }
             });
-        }
 
-        impl TangentKernels for $lane {
-            #[inline(always)]
-            fn tangent_into(
-                isa: Isa,
-                c: &Coefficients<$lane>,
-                height: &[$lane; 4],
-                rate: &[$lane; 4],
-                y: &[$lane; STATE_LEN],
-                v: &[$lane; STATE_LEN],
-                f_out: &mut [$lane; STATE_LEN],
-                jv_out: &mut [$lane; STATE_LEN],
-            ) {
-                // Elsewhere every choice is the baseline.
-                #[cfg(not(target_arch = "x86_64"))]
-                let _ = isa;
-                #[cfg(target_arch = "x86_64")]
-                {
-                    // SAFETY: the instruction set was detected on this processor.
-                    match isa {
-                        Isa::Avx512 => unsafe {
-                            return $tangent_module::tangent_avx512(
-                                c, height, rate, y, v, f_out, jv_out,
-                            );
-                        },
-                        Isa::Avx2 => unsafe {
-                            return $tangent_module::tangent_avx2(
-                                c, height, rate, y, v, f_out, jv_out,
-                            );
-                        },
-                        Isa::Baseline => {}
+            impl $trait for L {
+                #[inline(always)]
+                fn $method(isa: Isa, $($arg: $ty),+) {
+                    // Elsewhere every choice is the baseline.
+                    #[cfg(not(target_arch = "x86_64"))]
+                    let _ = isa;
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        // SAFETY: the instruction set was detected on this processor.
+                        match isa {
+                            Isa::Avx512 => unsafe { return avx512($($arg),+) },
+                            Isa::Avx2 => unsafe { return avx2($($arg),+) },
+                            Isa::Baseline => {}
+                        }
                     }
+                    baseline($($arg),+)
                 }
-                $tangent_module::tangent(c, height, rate, y, v, f_out, jv_out)
             }
         }
     };
 }
 
-rhs_kernels!(f64, one_vehicle_rhs);
-lanes_kernels!(Pack<4>, four_vehicles, four_vehicles_tangent);
-lanes_kernels!(Pack<8>, eight_vehicles, eight_vehicles_tangent);
+kernels!(Kernels::derivative_into for [
+    f64 => one_vehicle_rhs,
+    Pack<4> => four_vehicles,
+    Pack<8> => eight_vehicles,
+] (
+    c: &Coefficients<L>,
+    height: &[L; 4],
+    rate: &[L; 4],
+    y: &[L; STATE_LEN],
+    out: &mut [L; STATE_LEN],
+) => c.derivative_into(height, rate, y, out));
+
+kernels!(TangentKernels::tangent_into for [
+    Pack<4> => four_vehicles_tangent,
+    Pack<8> => eight_vehicles_tangent,
+] (
+    c: &Coefficients<L>,
+    height: &[L; 4],
+    rate: &[L; 4],
+    y: &[L; STATE_LEN],
+    v: &[L; STATE_LEN],
+    f_out: &mut [L; STATE_LEN],
+    jv_out: &mut [L; STATE_LEN],
+) => tangent_into(c, height, rate, y, v, f_out, jv_out));
 
 /// One vehicle's tyre forces, linearisation and `J v` for every instruction set.
 mod one_vehicle {
