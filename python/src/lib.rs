@@ -244,17 +244,9 @@ fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 #[pyfunction]
 #[pyo3(signature = (choice=None))]
 fn instructions(choice: Option<&str>) -> PyResult<&'static str> {
-    use ridechaos::core::isa::{in_use, set_widest, Widest};
+    use ridechaos::core::isa::{choose, in_use};
     if let Some(choice) = choice {
-        let widest: Widest = choice
-            .parse()
-            .map_err(|e| PyValueError::new_err(format!("instructions: {e}")))?;
-        if !widest.is_available() {
-            return Err(PyValueError::new_err(format!(
-                "instructions: this processor has no {widest} instructions"
-            )));
-        }
-        set_widest(widest);
+        choose(choice).map_err(|e| PyValueError::new_err(format!("instructions: {e}")))?;
     }
     Ok(in_use().name())
 }

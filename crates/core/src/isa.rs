@@ -84,6 +84,26 @@ pub fn set_widest(widest: Widest) {
     WIDEST.store(widest as u8, Ordering::Relaxed);
 }
 
+/// Reads `name` (as [`Widest`]'s [`FromStr`]) and, where this processor has those
+/// instructions, makes it the choice ([`set_widest`]); the message of an error names the
+/// choices it allows.
+pub fn choose(name: &str) -> Result<Widest, String> {
+    let widest: Widest = name.parse()?;
+    if !widest.is_available() {
+        let available: Vec<&str> = Widest::ALL
+            .into_iter()
+            .filter(|w| w.is_available())
+            .map(Widest::name)
+            .collect();
+        return Err(format!(
+            "this processor has no {widest} instructions: choose one of {}",
+            available.join(", ")
+        ));
+    }
+    set_widest(widest);
+    Ok(widest)
+}
+
 /// The choice [`set_widest`] made last ([`Widest::Auto`] by default).
 pub fn widest() -> Widest {
     match WIDEST.load(Ordering::Relaxed) {
@@ -200,7 +220,21 @@ mod choice_tests {
         assert_eq!((avx2(), avx512()), (has_avx2(), false));
         set_widest(Widest::Avx512);
         assert_eq!((avx2(), avx512()), (has_avx2(), has_avx512()));
-        set_widest(Widest::Auto);
+        // `choose` sets what the processor has, and refuses the rest unchanged.
+        assert_eq!(choose("baseline"), Ok(Widest::Baseline));
+        assert_eq!(widest(), Widest::Baseline);
+        match choose("avx512") {
+            Ok(w) => assert!(has_avx512() && w == Widest::Avx512 && widest() == w),
+            Err(e) => {
+                assert!(
+                    !has_avx512() && e.contains("no avx512") && e.contains("baseline"),
+                    "{e}"
+                );
+                assert_eq!(widest(), Widest::Baseline);
+            }
+        }
+        assert!(choose("avx-512").is_err());
+        assert_eq!(choose("auto"), Ok(Widest::Auto));
         assert_eq!(widest(), Widest::Auto);
         assert!(!avx512() || has_avx512() && is_amd());
         assert!(Widest::Auto.is_available() && Widest::Baseline.is_available());

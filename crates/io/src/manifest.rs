@@ -103,8 +103,9 @@ pub struct Timing {
 /// The JSON is pretty-printed with struct fields in declaration order and the keys of every
 /// JSON object inside `parameters`, `integrator` and `extra` sorted, so the same run gives the
 /// same bytes. The one exception is the `timing` object (`elapsed_s`, and the instructions
-/// used), which differs from run to run and must be left out of byte comparisons; [`Manifest::to_comparable_json_bytes`]
-/// gives the manifest without it. The manifest holds no timestamps.
+/// used), which differs from run to run and must be left out of byte comparisons;
+/// [`Manifest::to_comparable_json_bytes`] gives the manifest without it. The manifest holds
+/// no timestamps.
 ///
 /// ```
 /// use ridechaos_io::{Manifest, OutputDir};

@@ -157,7 +157,6 @@ pub fn print_staged<S>(
 /// `auto`) before anything is computed. Every choice gives the same bytes; a choice this
 /// processor lacks, or an unknown name, is bad input.
 fn choose_instruction_sets() -> Result<()> {
-    use ridechaos::core::isa::{set_widest, Widest};
     let Some(value) = std::env::var_os(ISA_VARIABLE) else {
         return Ok(());
     };
@@ -165,21 +164,7 @@ fn choose_instruction_sets() -> Result<()> {
     if value.trim().is_empty() {
         return Ok(());
     }
-    let widest: Widest = value
-        .parse()
-        .map_err(|e| ridechaos::bad_input(format!("{ISA_VARIABLE}: {e}")))?;
-    if !widest.is_available() {
-        let available: Vec<&str> = Widest::ALL
-            .into_iter()
-            .filter(|w| w.is_available())
-            .map(Widest::name)
-            .collect();
-        return Err(ridechaos::bad_input(format!(
-            "{ISA_VARIABLE}={widest}: this processor has no {widest} instructions; use one of \
-             {} (or unset it)",
-            available.join(", ")
-        )));
-    }
-    set_widest(widest);
+    ridechaos::core::isa::choose(&value)
+        .map_err(|e| ridechaos::bad_input(format!("{ISA_VARIABLE}={value}: {e}")))?;
     Ok(())
 }
