@@ -191,13 +191,18 @@ pub(super) trait TangentKernels: Kernels {
     );
 }
 
-/// Copies of one function compiled for other instruction sets: for each `name: "features"`,
-/// an `unsafe fn name` with the signature and body in braces, compiled with those target
-/// features and never inlined (the callers above choose one at run time). A caller must make
-/// sure the processor has the features.
+/// Copies of one function for instruction sets, never inlined (the callers above choose one
+/// at run time): for each `name: baseline`, a plain `fn name`; for each `name: "features"`,
+/// an `unsafe fn name` compiled with those target features, whose caller must make sure the
+/// processor has them. The signature and body are in braces.
 macro_rules! compiled_for {
-    ([$($name:ident: $features:literal),+ $(,)?] $function:tt) => {
+    ([$($name:ident: $features:tt),+ $(,)?] $function:tt) => {
         $(compiled_for!(@one $name, $features, $function);)+
+    };
+    (@one $name:ident, baseline, { $(#[$attr:meta])* fn $($signature:tt)* }) => {
+        $(#[$attr])*
+        #[inline(never)]
+        pub(super) fn $name $($signature)*
     };
     (@one $name:ident, $features:literal, { $(#[$attr:meta])* fn $($signature:tt)* }) => {
         $(#[$attr])*
@@ -224,14 +229,7 @@ macro_rules! kernels {
             /// The lane type of this module's copies.
             type L = $lane;
 
-            /// The baseline copy.
-            #[inline(never)]
-            #[allow(clippy::too_many_arguments)]
-            pub(super) fn baseline($($arg: $ty),+) {
-                $body
-            }
-
-            compiled_for!([avx512: "avx512f,avx512vl", avx2: "avx2"] {
+            compiled_for!([baseline: baseline, avx512: "avx512f,avx512vl", avx2: "avx2"] {
                 #[allow(clippy::too_many_arguments)]
                 fn ($($arg: $ty),+) {
                     $body
@@ -285,46 +283,11 @@ kernels!(TangentKernels::tangent_into for [
     jv_out: &mut [L; STATE_LEN],
 ) => tangent_into(c, height, rate, y, v, f_out, jv_out));
 
-/// One vehicle's tyre forces, linearisation and `J v` for every instruction set.
+/// One vehicle's tyre forces, linearisation and `J v`: the baseline and AVX2 copies.
 mod one_vehicle {
     use super::*;
 
-    /// The baseline copy of [`Coefficients::tyre_forces`].
-    #[inline(never)]
-    pub(super) fn tyre_forces(
-        c: &Coefficients<f64>,
-        height: &[f64; 4],
-        rate: &[f64; 4],
-        y: &[f64; STATE_LEN],
-    ) -> [f64; 4] {
-        c.tyre_forces(height, rate, y)
-    }
-
-    /// The baseline copy of [`Coefficients::linearize_into`].
-    #[inline(never)]
-    pub(super) fn linearize(
-        c: &Coefficients<f64>,
-        height: &[f64; 4],
-        rate: &[f64; 4],
-        y: &[f64; STATE_LEN],
-        out: &mut [f64; STATE_LEN],
-        factors: &mut Factors,
-    ) {
-        c.linearize_into(height, rate, y, out, factors)
-    }
-
-    /// The baseline copy of [`jvps_into`].
-    #[inline(never)]
-    pub(super) fn jvps(
-        c: &Coefficients<f64>,
-        f: &Factors,
-        vs: &[VehicleState],
-        out: &mut [VehicleState],
-    ) {
-        jvps_into(c, f, vs, out)
-    }
-
-    compiled_for!([tyre_forces_avx2: "avx2"] {
+    compiled_for!([tyre_forces: baseline, tyre_forces_avx2: "avx2"] {
         fn (
             c: &Coefficients<f64>,
             height: &[f64; 4],
@@ -335,7 +298,7 @@ mod one_vehicle {
         }
     });
 
-    compiled_for!([linearize_avx2: "avx2"] {
+    compiled_for!([linearize: baseline, linearize_avx2: "avx2"] {
         fn (
             c: &Coefficients<f64>,
             height: &[f64; 4],
@@ -348,7 +311,7 @@ mod one_vehicle {
         }
     });
 
-    compiled_for!([jvps_avx2: "avx2"] {
+    compiled_for!([jvps: baseline, jvps_avx2: "avx2"] {
         fn (c: &Coefficients<f64>, f: &Factors, vs: &[VehicleState], out: &mut [VehicleState]) {
             jvps_into(c, f, vs, out)
         }
