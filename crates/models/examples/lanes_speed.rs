@@ -3,6 +3,7 @@
 //! time and in lanes. `cargo run --release -p ridechaos-models --features examples --example lanes_speed`
 //! (argument `1`, `4` or `8`: that sweep width alone, once; `exponent`: the exponents alone;
 //! `trajectory`: the trajectories alone, best of 3, as `scripts/bench.sh` reads them).
+//! `RIDECHAOS_ISA` chooses the instructions, as for the command line.
 
 use std::time::Instant;
 
@@ -24,6 +25,10 @@ fn best(f: &mut dyn FnMut()) -> f64 {
 }
 
 fn main() {
+    if let Ok(name) = std::env::var("RIDECHAOS_ISA") {
+        ridechaos_core::isa::choose(&name).unwrap();
+    }
+    println!("instructions: {}", ridechaos_core::isa::in_use());
     let only = std::env::args().nth(1);
     let integrator = Integrator::default();
     let long = Window {
