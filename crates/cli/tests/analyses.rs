@@ -7,7 +7,7 @@ use serde_json::Value;
 
 mod common;
 
-use common::{bad_input, json, ridechaos};
+use common::{assert_manifest_lists_every_file, bad_input, json, ridechaos};
 
 fn number(v: &Value, key: &str) -> f64 {
     v[key]
@@ -185,7 +185,8 @@ fn forced_linear_spectrum_peaks_at_the_forcing_frequency() {
     );
 }
 
-/// Each command's folder: its CSV with the contract columns, its figure and the manifest.
+/// Each command's folder: its CSV with the contract columns, its figure and a manifest that
+/// lists every file with its size and hash.
 #[test]
 fn every_command_writes_its_csv_figure_and_manifest() {
     let dir = tempfile::tempdir().unwrap();
@@ -228,9 +229,7 @@ fn every_command_writes_its_csv_figure_and_manifest() {
             command
         };
         assert_png(&out.join(format!("{stem}.png")));
-        let manifest: Value =
-            serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
-        assert!(manifest.is_object(), "{command}: manifest");
+        assert_manifest_lists_every_file(&out);
         if columns.is_empty() {
             let c: Value = serde_json::from_slice(&std::fs::read(out.join(data)).unwrap()).unwrap();
             assert!(c["verdict"].is_string(), "{c}");

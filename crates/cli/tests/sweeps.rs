@@ -13,7 +13,7 @@ use tempfile::TempDir;
 
 mod common;
 
-use common::{json, ridechaos};
+use common::{assert_manifest_lists_every_file, json, ridechaos};
 
 /// A periodic(1) bifurcation sweep over k_b, with extra arguments.
 fn k_b_sweep(out: &Path, extra: &[&str]) -> Command {
@@ -160,6 +160,7 @@ fn resume_after_a_stop_gives_the_same_bytes() {
     for name in ["bifurcation.csv", "points.csv"] {
         assert_eq!(read(full.join(name)), read(cut.join(name)), "{name}");
     }
+    assert_manifest_lists_every_file(&cut);
 }
 
 #[test]

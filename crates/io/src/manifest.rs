@@ -2,7 +2,7 @@
 //!
 //! The manifest records everything needed to regenerate the folder (tool, version, command
 //! line, full parameter set, seats, integrator settings, optional seed and git hash) and every
-//! file written, with its size and FNV-1a 64 hash.
+//! file written, with its size and XXH64 hash.
 //!
 //! See [`Manifest`] for what makes it deterministic.
 

@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Result;
-use ridechaos_io::{remove_stale_staging, CsvWriter, IoError, Manifest, OutputDir, Replace};
+use ridechaos_io::{
+    remove_stale_staging, CsvWriter, IoError, Manifest, OutputDir, Replace, MANIFEST_FILE,
+};
 use serde_json::Value;
 
 use crate::bad_input;
@@ -157,10 +159,12 @@ impl Output {
         manifest.extra = extra;
         manifest.timing.elapsed_s = self.elapsed_s();
         let dir = self.dir.take().expect("an output folder is committed once");
+        // Files, then their columns, then the manifest itself (`write_manifest` would hash
+        // every file a second time).
         manifest.record_files(dir.path())?;
         let context = manifest.extra.clone();
         manifest.record_columns(dir.path(), |c| crate::units::column_unit(c, &context))?;
-        dir.write_manifest(&mut manifest)?;
+        dir.write_file(MANIFEST_FILE, &manifest.to_json_bytes()?)?;
         let path = dir.final_path().to_path_buf();
         let committed = dir.commit().map_err(|e| out_error(&path, &e))?;
         self.created_parent = None;

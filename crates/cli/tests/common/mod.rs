@@ -58,3 +58,43 @@ pub fn bad_input(args: &[&str], what: &str, out: Option<&Path>) {
         assert!(!out.exists(), "{args:?} left {}", out.display());
     }
 }
+
+/// `dir/manifest.json` lists every other file under `dir` but hidden ones (relative names
+/// with `/`), with its size and the XXH64 of its bytes on disk (`ridechaos_io::xxh64`,
+/// checked against `xxhsum` in its own tests), and nothing else.
+pub fn assert_manifest_lists_every_file(dir: &Path) {
+    fn files_under(dir: &Path, prefix: &str, out: &mut Vec<(String, u64, String)>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let file_name = path.file_name().unwrap().to_str().unwrap();
+            let name = format!("{prefix}{file_name}");
+            if file_name.starts_with('.') {
+                continue;
+            } else if path.is_dir() {
+                files_under(&path, &format!("{name}/"), out);
+            } else if name != "manifest.json" {
+                let bytes = std::fs::read(&path).unwrap();
+                let hash = format!("{:016x}", ridechaos_io::xxh64(&bytes));
+                out.push((name, bytes.len() as u64, hash));
+            }
+        }
+    }
+    let manifest: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+    let listed: Vec<(String, u64, String)> = manifest["files"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{}: no files in {manifest}", dir.display()))
+        .iter()
+        .map(|f| {
+            (
+                f["name"].as_str().unwrap().to_string(),
+                f["size_bytes"].as_u64().unwrap(),
+                f["xxh64"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let mut on_disk = Vec::new();
+    files_under(dir, "", &mut on_disk);
+    on_disk.sort();
+    assert_eq!(listed, on_disk, "{}", dir.display());
+}
