@@ -4,6 +4,7 @@
 # Usage: scripts/bench.sh [OUT_DIR]
 #   PEER=path/to/peer (default ../shared/peer)   REPRODUCE=1 also times `reproduce --figure all`
 #   CRITERION=1 also runs `cargo bench -p ridechaos-models --bench vehicle`
+#   PAIRS=N times the trajectory against numba's in N pairs (default 10, 0 skips them)
 # It also times the trajectory, exponent and sweep with the narrower instruction sets
 # (RIDECHAOS_ISA=avx2 where AVX-512 is in use, as on Intel processors; RIDECHAOS_ISA=baseline).
 # The machine may be shared: each ridechaos study is the best of REPS runs (default 3), and
@@ -116,6 +117,18 @@ traj_lib=$(target/release/examples/lanes_speed trajectory |
 printf '%-28s %8.3f s             library simulate, best of 3 in one process\n' \
   trajectory-1000T-library "$traj_lib"
 
+# The trajectory against numba's in pairs taken one right after the other (PAIRS, default
+# 10; 0 skips them): on a machine whose speed drifts, the median of the pairs' ratios is
+# steadier than the ratio of figures taken minutes apart.
+pairs=${PAIRS:-10}
+paired=
+if [ "$pairs" -gt 0 ]; then
+  cache=${PEER_CACHE:-$HOME/.cache/ridechaos-peer}
+  paired=$(NUMBA_CACHE_DIR="$cache/numba" "$cache/venv/bin/python" scripts/paired_trajectory.py \
+    "$peer" "$bin" target/release/examples/lanes_speed "$out" "$pairs")
+  echo "$paired" | sed 's/^/paired | /'
+fi
+
 peer_after=$("$peer/run.sh" 2>&1)
 echo "$peer_after" | sed 's/^/peer again | /'
 # The smaller of a figure's two values (`peer_value SED_SCRIPT` on both outputs).
@@ -144,6 +157,9 @@ printf '  one trajectory 1000 T        %6s x numba %6s x plain scalar   [>= 3 x 
   "$(ratio "$(num trajectory_1000T_s)" "$traj")" "$(ratio "$scalar_traj" "$traj")"
 printf '    in the process (library)   %6s x numba %6s x plain scalar\n' \
   "$(ratio "$(num trajectory_1000T_s)" "$traj_lib")" "$(ratio "$scalar_traj" "$traj_lib")"
+if [ -n "$paired" ]; then
+  echo "$paired" | sed -nE 's/^(command|library): median ratio ([0-9.]+) x numba over ([0-9]+) pairs (.*)/    paired, \1: median \2 x numba over \3 pairs \4/p'
+fi
 printf '  maximal exponent 300+1000 T  %6s x numba (two trajectories)      [>= 3]\n' \
   "$(ratio "$(num mle_300_1000T_s)" "$mle")"
 printf '  sweep 121 x 500 T            %6s x numba %6s x scalar bound (%.2f s)   [>= 5, > 1]\n' \
