@@ -548,6 +548,76 @@ fn sweeps_never_replace_a_folder_of_other_files_without_force() {
     assert!(!tmp.path().join("data/notes.txt").exists());
 }
 
+/// The paper's model is integrated without the system's math library, so its trajectories
+/// do not depend on which variants of `sin`, `pow`... glibc picks for the processor: with
+/// the variants for processors without FMA, AVX2 or AVX-512 (`GLIBC_TUNABLES`), `simulate`,
+/// a sweep's section points and a frequency response write the default bytes. (Results that
+/// go through those functions, such as spectra and the 0-1 test, may differ in their last
+/// digits: README, Conventions.) Skipped where the loader does not take the tunable.
+#[test]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
+fn the_paper_model_writes_the_same_bytes_with_glibc_math_for_older_processors() {
+    const TUNABLE: &str = "glibc.cpu.hwcaps=-AVX2,-FMA,-FMA4,-AVX512F";
+    // The processor features the loader makes glibc use, with and without the tunable.
+    let features = |tunable: Option<&str>| -> Option<String> {
+        let mut cmd = std::process::Command::new("/lib64/ld-linux-x86-64.so.2");
+        cmd.arg("--list-diagnostics");
+        if let Some(t) = tunable {
+            cmd.env("GLIBC_TUNABLES", t);
+        }
+        let out = cmd.output().ok().filter(|o| o.status.success())?;
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let active: Vec<&str> = text.lines().filter(|l| l.contains(".active[")).collect();
+        (!active.is_empty()).then(|| active.join("\n"))
+    };
+    let plain = features(None);
+    if plain.is_none() || plain == features(Some(TUNABLE)) {
+        eprintln!("skipped: this glibc's loader does not take {TUNABLE}");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let runs: [(&str, &[&str]); 3] = [
+        (
+            "simulate --transient 0 --periods 40 --no-figure",
+            &["timeseries.csv", "timeseries.npy"],
+        ),
+        (
+            "bifurcation --param phase_fr --from 0 --to 360 --step 30 --mode independent \
+             --coord z_s --transient 20 --periods 10",
+            &["bifurcation.csv"],
+        ),
+        (
+            "frequency-response --from 2 --to 4 --step 0.5 --direction both --coord z_s",
+            &["frequency_response.csv", "jumps.csv"],
+        ),
+    ];
+    for (k, (args, compared)) in runs.iter().enumerate() {
+        let run = |tunable: Option<&str>| {
+            let out = dir.path().join(format!("run{k}-{}", tunable.is_some()));
+            let mut cmd = ridechaos();
+            cmd.args(args.split_whitespace()).arg("--out").arg(&out);
+            match tunable {
+                Some(t) => cmd.env("GLIBC_TUNABLES", t),
+                None => cmd.env_remove("GLIBC_TUNABLES"),
+            };
+            let output = cmd.output().expect("runs");
+            assert!(
+                output.status.success(),
+                "{args:?}: {}",
+                String::from_utf8_lossy(&output.stderr)
+            );
+            out
+        };
+        let (default, older) = (run(None), run(Some(TUNABLE)));
+        for name in *compared {
+            assert!(
+                fs::read(default.join(name)).unwrap() == fs::read(older.join(name)).unwrap(),
+                "{args}: {name} differs under GLIBC_TUNABLES={TUNABLE}"
+            );
+        }
+    }
+}
+
 /// `RIDECHAOS_ISA`: every choice this processor has writes the bytes of the default (one
 /// vehicle, its exponent by the tangent dynamics, and a sweep in lanes of four or eight);
 /// a choice it lacks and an unknown name are refused, named, with no folder written.
