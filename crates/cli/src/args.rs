@@ -302,6 +302,8 @@ pub struct SweepArgs {
     /// and for splitting a run into time-limited jobs).
     #[arg(long, value_name = "N")]
     pub max_points: Option<usize>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 impl SweepArgs {
@@ -314,6 +316,7 @@ impl SweepArgs {
             resume: self.resume,
             shard: self.shard.clone(),
             max_points: self.max_points,
+            figure: self.figure.figure(),
         }
     }
 

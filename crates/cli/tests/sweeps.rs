@@ -765,3 +765,135 @@ fn map_rows_in_continuation_shard_and_merge() {
         .success();
     assert_eq!(read(whole.join("map.csv")), read(merged.join("map.csv")));
 }
+
+/// Every file of `dir` but the manifest and the figures, with its bytes.
+fn data_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "manifest.json" && !n.ends_with(".png") && !n.ends_with(".svg"))
+        .map(|n| (n.clone(), read(dir.join(&n))))
+        .collect();
+    files.sort();
+    files
+}
+
+/// `--no-figure` and `--figure-format svg` on the sweeps and on `merge`: the same data bytes
+/// as the default run, the figure left out or written as SVG (and listed in the manifest).
+#[test]
+fn sweep_figures_can_be_left_out_or_written_as_svg() {
+    let t = tmp();
+    let figures = |dir: &Path| -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".png") || n.ends_with(".svg"))
+            .collect();
+        names.sort();
+        names
+    };
+    let assert_svg = |path: &Path| {
+        assert!(
+            text(path).starts_with("<svg"),
+            "{} is not an SVG",
+            path.display()
+        );
+    };
+    let map = |out: &Path, extra: &[&str]| {
+        let mut cmd = ridechaos();
+        cmd.args([
+            "map",
+            "--param",
+            "k_b",
+            "--from",
+            "24000",
+            "--to",
+            "25000",
+            "--step",
+            "1000",
+            "--param2",
+            "c_b",
+            "--from2",
+            "150",
+            "--to2",
+            "160",
+            "--step2",
+            "10",
+            "--set",
+            "k_sf=50000",
+            "--coord",
+            "z_s",
+            "--transient",
+            "150",
+            "--periods",
+            "20",
+            "--out",
+        ])
+        .arg(out)
+        .args(extra);
+        cmd
+    };
+    let fr_args = ["--transient", "20", "--periods", "10", "--full-windows"];
+    for (stem, run) in [
+        (
+            "bifurcation",
+            &(|out: &Path, extra: &[&str]| k_b_sweep(out, extra))
+                as &dyn Fn(&Path, &[&str]) -> Command,
+        ),
+        ("map", &map),
+    ] {
+        let (png, none, svg) = (
+            t.path().join(format!("{stem}-png")),
+            t.path().join(format!("{stem}-none")),
+            t.path().join(format!("{stem}-svg")),
+        );
+        run(&png, &[]).assert().success();
+        run(&none, &["--no-figure"]).assert().success();
+        run(&svg, &["--figure-format", "svg"]).assert().success();
+        assert_eq!(figures(&png), [format!("{stem}.png")]);
+        assert!(figures(&none).is_empty(), "{:?}", figures(&none));
+        assert_eq!(figures(&svg), [format!("{stem}.svg")]);
+        assert_svg(&svg.join(format!("{stem}.svg")));
+        for dir in [&none, &svg] {
+            assert_eq!(data_files(&png), data_files(dir), "{}", dir.display());
+            assert_manifest_lists_every_file(dir);
+        }
+    }
+    let (png, none) = (t.path().join("fr-png"), t.path().join("fr-none"));
+    response(&png, ["2", "3", "0.5"], "z_s", &fr_args);
+    let mut extra = fr_args.to_vec();
+    extra.push("--no-figure");
+    response(&none, ["2", "3", "0.5"], "z_s", &extra);
+    assert_eq!(figures(&png), ["frequency_response.png"]);
+    assert!(figures(&none).is_empty(), "{:?}", figures(&none));
+    assert_eq!(data_files(&png), data_files(&none));
+
+    // merge draws the joined sweep's figure as asked.
+    let shard = |i: usize| t.path().join(format!("shard{i}"));
+    for i in 1..=2 {
+        let spec = format!("{i}/2");
+        k_b_sweep(&shard(i), &["--mode", "independent", "--shard", &spec])
+            .assert()
+            .success();
+    }
+    for (name, extra, expected) in [
+        (
+            "merged-svg",
+            &["--figure-format", "svg"][..],
+            vec!["bifurcation.svg"],
+        ),
+        ("merged-none", &["--no-figure"][..], vec![]),
+    ] {
+        let merged = t.path().join(name);
+        ridechaos()
+            .args(["merge", "--out"])
+            .arg(&merged)
+            .args(extra)
+            .args([shard(1), shard(2)])
+            .assert()
+            .success();
+        assert_eq!(figures(&merged), expected, "{name}");
+        assert_manifest_lists_every_file(&merged);
+    }
+    assert_svg(&t.path().join("merged-svg/bifurcation.svg"));
+}

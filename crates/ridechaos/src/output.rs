@@ -199,6 +199,13 @@ pub enum FigureFormat {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Figure(pub Option<FigureFormat>);
 
+/// A PNG figure, as every command writes by default.
+impl Default for Figure {
+    fn default() -> Self {
+        Figure(Some(FigureFormat::Png))
+    }
+}
+
 impl Figure {
     fn file_name(&self, stem: &str) -> Option<String> {
         self.0.map(|format| match format {
@@ -217,5 +224,10 @@ impl Figure {
     /// The figure's file name for manifests, `None` without one.
     pub fn name(&self, stem: &str) -> Option<String> {
         self.file_name(stem)
+    }
+
+    /// Path of the figure `stem.png` (or `.svg`) in the folder `dir`, `None` without one.
+    pub fn in_folder(&self, dir: &Path, stem: &str) -> Option<PathBuf> {
+        self.file_name(stem).map(|name| dir.join(name))
     }
 }

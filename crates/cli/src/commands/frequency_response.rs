@@ -122,6 +122,7 @@ pub fn run(args: &FrequencyResponseArgs) -> Result<()> {
         lyapunov: args.sweep.lyapunov,
         confirm_orbits: args.confirm_orbits,
         shard: args.sweep.shard()?,
+        figure: args.sweep.figure.figure(),
     };
     let response = Response::plan(setup, &request)?;
     let Some(staging) = super::open_sweep(

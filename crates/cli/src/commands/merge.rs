@@ -8,6 +8,7 @@ use clap::Args;
 use serde_json::json;
 
 use super::print_json;
+use crate::args::FigureArgs;
 
 /// Options of `merge`.
 #[derive(Debug, Args)]
@@ -22,6 +23,8 @@ pub struct MergeArgs {
     /// Print a JSON summary on stdout (and nothing else there).
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
     /// The finished shard folders (`--out` of each `--shard i/n` run), in any order.
     #[arg(
         value_name = "SHARD_DIR",
@@ -32,7 +35,12 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: &MergeArgs) -> Result<()> {
-    let merged = ridechaos::sweep::merge::merge_shards(&args.out, &args.shards, args.force)?;
+    let merged = ridechaos::sweep::merge::merge_shards(
+        &args.out,
+        &args.shards,
+        args.force,
+        args.figure.figure(),
+    )?;
     if args.json {
         let mut value = json!({
             "shards": merged.shards,

@@ -23,6 +23,7 @@ use super::{
     parallelism, param_label, parse_coords, period_val, ExtraColumns, LineRequest,
 };
 use crate::limits::check_sweep_work;
+use crate::output::Figure;
 use crate::setup::{Setup, SimOptions};
 
 /// Columns of `bifurcation.csv`.
@@ -131,7 +132,7 @@ pub fn run(
         watch,
         |dir| {
             Ok(Summary {
-                points: write_summary(dir, &identity)?,
+                points: write_summary(dir, &identity, options.figure)?,
                 dof,
             })
         },
@@ -165,11 +166,11 @@ fn point_rows(p: &Point, o: &PointOutcome, coords: &[Coord], extra: &ExtraColumn
 
 /// The summary of a finished sweep in `dir` (figure drawn): the ride metrics' or the
 /// verdicts'.
-pub fn summarise(dir: &Path, identity: &Value) -> Result<Value> {
+pub fn summarise(dir: &Path, identity: &Value, figure: Figure) -> Result<Value> {
     if super::ride::is_metric_sweep(identity) {
-        return super::ride::write_bifurcation_summary(dir, identity);
+        return super::ride::write_bifurcation_summary(dir, identity, figure);
     }
-    let points = write_summary(dir, identity)?;
+    let points = write_summary(dir, identity, figure)?;
     Ok(json!({ "points": points }))
 }
 
@@ -235,9 +236,10 @@ pub struct PointSummary {
     pub verdict: String,
 }
 
-/// Draw `bifurcation.png` from the finished CSV files in `dir`; returns one summary per
-/// point. The figure is drawn from at most 2,000,000 samples per coordinate (`FIGURE_SAMPLES`).
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> {
+/// Draw `bifurcation.png` or `.svg` from the finished CSV files in `dir` unless `figure` is
+/// none; returns one summary per point. The figure is drawn from at most 2,000,000 samples
+/// per coordinate (`FIGURE_SAMPLES`).
+pub fn write_summary(dir: &Path, identity: &Value, figure: Figure) -> Result<Vec<PointSummary>> {
     let mut list: Vec<PointSummary> = Vec::new();
     for_each_row(
         dir,
@@ -256,6 +258,9 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> 
             Ok(())
         },
     )?;
+    let Some(figure_path) = figure.in_folder(dir, "bifurcation") else {
+        return Ok(list);
+    };
 
     let coords = identity_coords(identity);
     let param = identity["param"].as_str().unwrap_or("param");
@@ -301,7 +306,7 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Vec<PointSummary>> 
         let columns = if panels.len() > 2 { 2 } else { 1 };
         let rows = panels.len().div_ceil(columns) as u32;
         let spec = FigureSpec::new(
-            dir.join("bifurcation.png"),
+            figure_path,
             format!("Bifurcation diagram against {param}"),
             param_label(param),
             "",

@@ -28,7 +28,7 @@
 //! With [`ResponseRequest::confirm_orbits`] Newton runs from each frequency's settled state
 //! and the bands are read from the confirmed orbits (`"newton"`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Result};
 use ridechaos_core::sweep::jumps::{find_jumps, hysteresis_bands, Jump, Threshold};
@@ -50,6 +50,7 @@ use super::{
 };
 use crate::bad_input;
 use crate::limits::check_sweep_work_each;
+use crate::output::Figure;
 use crate::setup::Setup;
 
 /// Default forcing periods discarded per point.
@@ -117,6 +118,8 @@ pub struct ResponseRequest {
     pub confirm_orbits: bool,
     /// The part of the grid this run computes.
     pub shard: Shard,
+    /// The figure drawn from the finished data (a PNG by default, or none).
+    pub figure: Figure,
 }
 
 type Outcome = SweepOutcome<ChainState, ParamError, IoError>;
@@ -137,6 +140,8 @@ pub struct Response {
     pub identity: Value,
     /// How the transients end early, if they do.
     pub settling: Option<Settling>,
+    /// The figure drawn from the finished data.
+    pub figure: Figure,
     task: VehicleTask,
 }
 
@@ -254,6 +259,7 @@ impl Response {
             settings,
             identity,
             settling,
+            figure: request.figure,
             task,
         })
     }
@@ -362,7 +368,7 @@ impl Response {
         for file in &self.files() {
             staging.assemble(file.name, &file.header, &names)?;
         }
-        write_summary(staging.path(), &self.identity)
+        write_summary(staging.path(), &self.identity, self.figure)
     }
 }
 
@@ -423,8 +429,9 @@ struct Series {
 }
 
 /// Find jumps and bands in the finished CSV files of `dir`, write `jumps.csv`,
-/// `features.json` and `frequency_response.png`; returns the summary.
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
+/// `features.json` and, unless `figure` is none, `frequency_response.png` or `.svg`;
+/// returns the summary.
+pub fn write_summary(dir: &Path, identity: &Value, figure: Figure) -> Result<Value> {
     let threshold = Threshold {
         relative: identity["jump_threshold"]["relative"]
             .as_f64()
@@ -535,7 +542,9 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
         dir.join("features.json"),
         format!("{}\n", serde_json::to_string_pretty(&file)?).as_bytes(),
     )?;
-    draw(dir, &coords, &per_coord, &plot_jumps)?;
+    if let Some(path) = figure.in_folder(dir, "frequency_response") {
+        draw(path, &coords, &per_coord, &plot_jumps)?;
+    }
     Ok(summary)
 }
 
@@ -625,7 +634,7 @@ fn band(
 }
 
 fn draw(
-    dir: &Path,
+    path: PathBuf,
     coords: &[String],
     per_coord: &[Vec<Series>],
     jumps: &[(Vec<ridechaos_plot::Jump>, Vec<ridechaos_plot::Jump>)],
@@ -663,13 +672,8 @@ fn draw(
     }
     let columns = if panels.len() > 2 { 2 } else { 1 };
     let rows = panels.len().div_ceil(columns) as u32;
-    let spec = FigureSpec::new(
-        dir.join("frequency_response.png"),
-        "Frequency response",
-        "f (Hz)",
-        "",
-    )
-    .with_size(1000 * columns as u32, (350 * rows + 100).max(700));
+    let spec = FigureSpec::new(path, "Frequency response", "f (Hz)", "")
+        .with_size(1000 * columns as u32, (350 * rows + 100).max(700));
     ridechaos_plot::multi_panel(&spec, columns, &panels)?;
     Ok(())
 }

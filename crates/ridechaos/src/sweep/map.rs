@@ -23,6 +23,7 @@ use super::{
     read_table, ExtraColumns, MapRequest,
 };
 use crate::limits::check_sweep_work;
+use crate::output::Figure;
 use crate::setup::{Setup, SimOptions};
 
 /// Columns of `map.csv` before the amplitudes.
@@ -129,7 +130,7 @@ pub fn run(sim: &SimOptions, request: &MapRequest, watch: &mut dyn Watch) -> Res
         &stage,
         &|c: &Cell, o: &PointOutcome| cell_rows(c, o, &extra),
         watch,
-        |dir| write_summary(dir, &identity),
+        |dir| write_summary(dir, &identity, options.figure),
         setup.manifest_info(&settings, &identity),
     )
 }
@@ -152,11 +153,11 @@ fn cell_rows(c: &Cell, o: &PointOutcome, extra: &ExtraColumns) -> Vec<Rows> {
 
 /// The summary of a finished map in `dir` (figure drawn): the ride metrics' or the
 /// verdicts'.
-pub fn summarise(dir: &Path, identity: &Value) -> Result<Value> {
+pub fn summarise(dir: &Path, identity: &Value, figure: Figure) -> Result<Value> {
     if super::ride::is_metric_sweep(identity) {
-        return super::ride::write_map_summary(dir, identity);
+        return super::ride::write_map_summary(dir, identity, figure);
     }
-    write_summary(dir, identity)
+    write_summary(dir, identity, figure)
 }
 
 /// Categories of the verdict map.
@@ -185,8 +186,9 @@ fn category(verdict: &str, period: Option<f64>) -> usize {
     }
 }
 
-/// Draw `map.png` from the finished `map.csv` in `dir`; returns the verdict counts.
-pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
+/// Draw `map.png` or `.svg` from the finished `map.csv` in `dir` unless `figure` is none;
+/// returns the verdict counts.
+pub fn write_summary(dir: &Path, identity: &Value, figure: Figure) -> Result<Value> {
     let table = read_table(dir, "map.csv")?;
     let row = table.column_f64("row")?;
     let col = table.column_f64("col")?;
@@ -203,28 +205,30 @@ pub fn write_summary(dir: &Path, identity: &Value) -> Result<Value> {
         }
         *counts.entry(verdicts[r].to_string()).or_default() += 1;
     }
-    let categories: Vec<Category<'_>> = CATEGORIES
-        .iter()
-        .zip(PALETTE.iter().cycle())
-        .map(|(name, &colour)| Category { name, colour })
-        .collect();
-    let param = identity["param"].as_str().unwrap_or("param");
-    let param2 = identity["param2"].as_str().unwrap_or("param2");
-    let coords = identity_coords(identity);
-    let spec = FigureSpec::new(
-        dir.join("map.png"),
-        format!("Verdicts ({})", coords.join(", ")),
-        param_label(param2),
-        param_label(param),
-    );
-    let map = Heatmap {
-        x: &x,
-        y: &y,
-        values: HeatmapValues::Categorical {
-            cells: &cells,
-            categories: &categories,
-        },
-    };
-    ridechaos_plot::heatmap(&spec, &map)?;
+    if let Some(path) = figure.in_folder(dir, "map") {
+        let categories: Vec<Category<'_>> = CATEGORIES
+            .iter()
+            .zip(PALETTE.iter().cycle())
+            .map(|(name, &colour)| Category { name, colour })
+            .collect();
+        let param = identity["param"].as_str().unwrap_or("param");
+        let param2 = identity["param2"].as_str().unwrap_or("param2");
+        let coords = identity_coords(identity);
+        let spec = FigureSpec::new(
+            path,
+            format!("Verdicts ({})", coords.join(", ")),
+            param_label(param2),
+            param_label(param),
+        );
+        let map = Heatmap {
+            x: &x,
+            y: &y,
+            values: HeatmapValues::Categorical {
+                cells: &cells,
+                categories: &categories,
+            },
+        };
+        ridechaos_plot::heatmap(&spec, &map)?;
+    }
     Ok(json!({ "verdicts": counts }))
 }

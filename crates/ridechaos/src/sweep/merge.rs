@@ -16,7 +16,7 @@ use ridechaos_io::{read_manifest, Manifest, ManifestInfo, OutputDir, Replace};
 use serde_json::{json, Value};
 
 use crate::bad_input;
-use crate::output::{out_error, remove_stale};
+use crate::output::{out_error, remove_stale, Figure};
 
 /// One grid point of a shard: its index and its lines of each file.
 struct Record {
@@ -152,9 +152,10 @@ pub struct Merged {
     pub summary: Value,
 }
 
-/// Joins the finished shard folders `shards` (any order) into `out`; `force` replaces
-/// `out` even when it is not a ridechaos output.
-pub fn merge_shards(out: &Path, shards: &[PathBuf], force: bool) -> Result<Merged> {
+/// Joins the finished shard folders `shards` (any order) into `out`, with the sweep's
+/// `figure` drawn from the joined data; `force` replaces `out` even when it is not a
+/// ridechaos output.
+pub fn merge_shards(out: &Path, shards: &[PathBuf], force: bool, figure: Figure) -> Result<Merged> {
     let started = Instant::now();
     check_out_is_not_an_input(out, shards)?;
     let shard_dirs = shards
@@ -289,9 +290,9 @@ pub fn merge_shards(out: &Path, shards: &[PathBuf], force: bool) -> Result<Merge
     let mut sweep = first.sweep.clone();
     sweep["shard"] = json!("1/1");
     let summary = if command == "bifurcation" {
-        super::bifurcation::summarise(dir.path(), &sweep)?
+        super::bifurcation::summarise(dir.path(), &sweep, figure)?
     } else {
-        super::map::summarise(dir.path(), &sweep)?
+        super::map::summarise(dir.path(), &sweep, figure)?
     };
     let info = ManifestInfo {
         parameters: first.manifest.parameters.clone(),

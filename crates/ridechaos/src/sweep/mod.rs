@@ -15,6 +15,7 @@ use ridechaos_models::vehicle::{Coord, Params, Vehicle, VehicleTask};
 use serde_json::Value;
 
 use crate::bad_input;
+use crate::output::Figure;
 
 pub mod bifurcation;
 pub mod frequency_response;
@@ -39,6 +40,8 @@ pub struct SweepOptions {
     pub shard: Option<String>,
     /// Stop after computing this many points.
     pub max_points: Option<usize>,
+    /// The figure drawn from the finished data (a PNG by default, or none).
+    pub figure: Figure,
 }
 
 impl SweepOptions {

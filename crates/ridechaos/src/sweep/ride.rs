@@ -26,6 +26,7 @@ use super::{
     read_table, LineRequest, MapRequest,
 };
 use crate::bad_input;
+use crate::output::Figure;
 use crate::setup::{Setup, SimOptions};
 
 /// The metric names of `--metric`, checked against the model's seats.
@@ -215,7 +216,7 @@ pub fn bifurcation(
         &stage,
         &format,
         watch,
-        |dir| write_bifurcation_summary(dir, &identity),
+        |dir| write_bifurcation_summary(dir, &identity, options.figure),
         setup.manifest_info(&settings, &identity),
     )
 }
@@ -315,7 +316,7 @@ pub fn map(
         &stage,
         &format,
         watch,
-        |dir| write_map_summary(dir, &identity),
+        |dir| write_map_summary(dir, &identity, options.figure),
         setup.manifest_info(&settings, &identity),
     )
 }
@@ -353,8 +354,9 @@ pub fn is_metric_sweep(identity: &Value) -> bool {
     !identity_metrics(identity).is_empty()
 }
 
-/// Draw `bifurcation.png` (each metric against the parameter); returns the points.
-pub fn write_bifurcation_summary(dir: &Path, identity: &Value) -> Result<Value> {
+/// Draw `bifurcation.png` or `.svg` (each metric against the parameter) unless `figure` is
+/// none; returns the points.
+pub fn write_bifurcation_summary(dir: &Path, identity: &Value, figure: Figure) -> Result<Value> {
     let metrics = identity_metrics(identity);
     let table = read_table(dir, "points.csv")?;
     let x = table.column_f64("param")?;
@@ -381,30 +383,33 @@ pub fn write_bifurcation_summary(dir: &Path, identity: &Value) -> Result<Value> 
             point
         })
         .collect();
-    let param = identity["param"].as_str().unwrap_or("param");
-    let panels: Vec<Panel> = metrics
-        .iter()
-        .zip(&columns)
-        .map(|(m, y)| {
-            Panel::time_series(
-                Axes::new(m.as_str(), param_label(param), m.as_str()),
-                &[Curve::new(m, &x, y)],
-            )
-        })
-        .collect();
-    let spec = FigureSpec::new(
-        dir.join("bifurcation.png"),
-        format!("Ride metrics against {param}"),
-        param_label(param),
-        "",
-    )
-    .with_size(1000, (320 * metrics.len() as u32 + 120).max(600));
-    multi_panel(&spec, 1, &panels)?;
+    if let Some(path) = figure.in_folder(dir, "bifurcation") {
+        let param = identity["param"].as_str().unwrap_or("param");
+        let panels: Vec<Panel> = metrics
+            .iter()
+            .zip(&columns)
+            .map(|(m, y)| {
+                Panel::time_series(
+                    Axes::new(m.as_str(), param_label(param), m.as_str()),
+                    &[Curve::new(m, &x, y)],
+                )
+            })
+            .collect();
+        let spec = FigureSpec::new(
+            path,
+            format!("Ride metrics against {param}"),
+            param_label(param),
+            "",
+        )
+        .with_size(1000, (320 * metrics.len() as u32 + 120).max(600));
+        multi_panel(&spec, 1, &panels)?;
+    }
     Ok(json!({ "points": list }))
 }
 
-/// Draw `map.png` (the first metric over the grid); returns its range.
-pub fn write_map_summary(dir: &Path, identity: &Value) -> Result<Value> {
+/// Draw `map.png` or `.svg` (the first metric over the grid) unless `figure` is none;
+/// returns its range.
+pub fn write_map_summary(dir: &Path, identity: &Value, figure: Figure) -> Result<Value> {
     let metrics = identity_metrics(identity);
     let table = read_table(dir, "map.csv")?;
     let row = table.column_f64("row")?;
@@ -423,23 +428,25 @@ pub fn write_map_summary(dir: &Path, identity: &Value) -> Result<Value> {
         finite.iter().copied().fold(f64::INFINITY, f64::min),
         finite.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
-    let param = identity["param"].as_str().unwrap_or("param");
-    let param2 = identity["param2"].as_str().unwrap_or("param2");
-    let spec = FigureSpec::new(
-        dir.join("map.png"),
-        format!("{} over {param} and {param2}", metrics[0]),
-        param_label(param2),
-        param_label(param),
-    );
-    let map = Heatmap {
-        x: &x,
-        y: &y,
-        values: HeatmapValues::Continuous {
-            cells: &cells,
-            label: &metrics[0],
-            colormap: Colormap::Viridis,
-        },
-    };
-    ridechaos_plot::heatmap(&spec, &map)?;
+    if let Some(path) = figure.in_folder(dir, "map") {
+        let param = identity["param"].as_str().unwrap_or("param");
+        let param2 = identity["param2"].as_str().unwrap_or("param2");
+        let spec = FigureSpec::new(
+            path,
+            format!("{} over {param} and {param2}", metrics[0]),
+            param_label(param2),
+            param_label(param),
+        );
+        let map = Heatmap {
+            x: &x,
+            y: &y,
+            values: HeatmapValues::Continuous {
+                cells: &cells,
+                label: &metrics[0],
+                colormap: Colormap::Viridis,
+            },
+        };
+        ridechaos_plot::heatmap(&spec, &map)?;
+    }
     Ok(json!({ "range": if finite.is_empty() { Value::Null } else { json!([range.0, range.1]) } }))
 }
