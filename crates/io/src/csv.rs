@@ -147,7 +147,7 @@ impl CsvWriter {
         })?;
         let mut w = Self {
             path,
-            out: BufWriter::new(file),
+            out: BufWriter::with_capacity(crate::WRITE_BUFFER_BYTES, file),
             columns: header.len(),
             flush_each: false,
             line: String::new(),

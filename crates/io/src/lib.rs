@@ -69,3 +69,8 @@ pub use crate::output_dir::{
     check_replaceable, remove_stale_staging, write_atomic, OutputDir, Replace,
 };
 pub use crate::staging::{FileSpec, ManifestInfo, Part, PartSink, Rows, Staging, Val};
+
+/// Bytes the streaming writers ([`CsvWriter`], [`NpyWriter`]) gather before each write to
+/// their file: eight times the standard 8 KiB, so that a 25 MB time series takes about 400
+/// system calls instead of 3,000.
+const WRITE_BUFFER_BYTES: usize = 64 * 1024;

@@ -156,7 +156,7 @@ impl NpyWriter {
         })?;
         let mut w = NpyWriter {
             path,
-            out: std::io::BufWriter::new(file),
+            out: std::io::BufWriter::with_capacity(crate::WRITE_BUFFER_BYTES, file),
             cols,
             rows: 0,
         };
