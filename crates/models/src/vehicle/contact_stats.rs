@@ -114,8 +114,23 @@ impl<'a, R: Road> ContactTally<'a, R> {
     #[inline(always)]
     pub fn count(&mut self, h: f64, t: f64, y: &VehicleState) {
         self.observed_s += h;
-        // The signs of the tyre loads of `corner_readings`, without its other readings.
-        let forces = self.vehicle.tyre_force_signs(t, y);
+        // The signs of the tyre loads of `corner_readings`, without its other readings. Each
+        // path hands its own numbers on, so that the common one keeps them in registers: an
+        // array shared with the call went through memory, and the loop's four-wide read of
+        // its four one-wide writes stalled every step (about 6 % of a trajectory).
+        let (road, signs) = self.vehicle.tyre_force_shortcut(t, y);
+        match signs {
+            Some(signs) => self.count_signs(h, signs),
+            None => {
+                let forces = self.vehicle.tyre_forces_on(&road, y);
+                self.count_signs(h, forces)
+            }
+        }
+    }
+
+    /// Counts a step of duration `h` (s) whose tyre forces have the signs of `forces`.
+    #[inline(always)]
+    fn count_signs(&mut self, h: f64, forces: [f64; 4]) {
         let law = self.vehicle.tyre_contact();
         if law == TyreContact::Bilateral {
             for (tension_s, force) in self.tension_s.iter_mut().zip(forces) {

@@ -207,14 +207,22 @@ impl Coefficients<f64> {
         }
         let wheel = self.seats + 3;
         let dof = self.seats + 7;
+        // One bounds check per block of four, and `&` rather than `&&`: no branch per wheel.
+        let wheels = &y[wheel..wheel + 4];
+        let rates = &y[dof + wheel..dof + wheel + 4];
         let mut extensions = [0.0; 4];
         let mut decided = true;
         for (j, e) in extensions.iter_mut().enumerate() {
-            let (q, v) = (y[wheel + j], y[dof + wheel + j]);
-            let (extension, damping) =
-                self.tyre_extension_and_damping(j, q, v, road_height[j], road_rate[j]);
+            let (extension, damping) = self.tyre_extension_and_damping(
+                j,
+                wheels[j],
+                rates[j],
+                road_height[j],
+                road_rate[j],
+            );
             let spring_bound = self.tyre_coefficient[j] * extension.abs() * QUARTER_POWER_BELOW;
-            decided &= extension.abs() >= DECISIVE_EXTENSION && spring_bound > 2.0 * damping.abs();
+            decided &=
+                (extension.abs() >= DECISIVE_EXTENSION) & (spring_bound > 2.0 * damping.abs());
             *e = extension;
         }
         decided.then_some(extensions)

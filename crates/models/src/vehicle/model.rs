@@ -533,20 +533,39 @@ impl<R: Road> FullVehicle<R> {
     /// road is read as the right-hand side reads it (from its table on the stage times).
     #[inline]
     pub(super) fn tyre_forces(&self, t: f64, y: &VehicleState) -> [f64; 4] {
-        let road = self.road_inputs(t);
+        self.tyre_forces_on(&self.road_inputs(t), y)
+    }
+
+    /// [`Self::tyre_forces`] given the road inputs under the tyres.
+    pub(super) fn tyre_forces_on(&self, road: &WheelInputs, y: &VehicleState) -> [f64; 4] {
         self.isa
             .tyre_forces(&self.coefficients, &road.height, &road.rate, y)
     }
 
     /// Numbers with the signs, zeros included, of [`Self::tyre_forces`] at `(t, y)`: the
     /// tyre extensions where they decide those signs
-    /// ([`Coefficients::tyre_force_signs`]), the forces themselves elsewhere.
-    #[inline(always)]
+    /// ([`Coefficients::tyre_force_signs`]), the forces themselves elsewhere. (The tally
+    /// takes the two paths apart: [`Self::tyre_force_shortcut`].)
+    #[cfg(test)]
     pub(super) fn tyre_force_signs(&self, t: f64, y: &VehicleState) -> [f64; 4] {
+        let (road, signs) = self.tyre_force_shortcut(t, y);
+        signs.unwrap_or_else(|| self.tyre_forces_on(&road, y))
+    }
+
+    /// The road inputs under the tyres at `t` and the tyre extensions where they decide the
+    /// signs of the tyre forces at `(t, y)` ([`Coefficients::tyre_force_signs`]; `None`
+    /// where the forces must be computed).
+    #[inline(always)]
+    pub(super) fn tyre_force_shortcut(
+        &self,
+        t: f64,
+        y: &VehicleState,
+    ) -> (WheelInputs, Option<[f64; 4]>) {
         let road = self.road_inputs(t);
-        let c = &self.coefficients;
-        c.tyre_force_signs(&road.height, &road.rate, y)
-            .unwrap_or_else(|| self.isa.tyre_forces(c, &road.height, &road.rate, y))
+        let signs = self
+            .coefficients
+            .tyre_force_signs(&road.height, &road.rate, y);
+        (road, signs)
     }
 
     /// Total mechanical energy (J): kinetic energy plus the potentials of every spring
