@@ -362,24 +362,22 @@ impl<X: State> Extremes<X> {
             self.seen = true;
             return;
         }
-        // The new extremes are computed from copies of the old ones. Written from its own
-        // old value, a slot compiles to a masked store for lane bundles (slow on AMD
-        // processors); from a copy, to plain vector compares and stores. Same bits either
-        // way.
-        let (old_min, old_max) = (self.min, self.max);
-        let (lo, hi, v) = (old_min.as_slice(), old_max.as_slice(), y.as_slice());
-        for (i, (new_lo, new_hi)) in self
-            .min
-            .as_mut_slice()
-            .iter_mut()
-            .zip(self.max.as_mut_slice().iter_mut())
-            .enumerate()
-        {
+        // The new extremes are computed from copies of the old ones and of the state into
+        // fresh arrays, then stored whole. Written from its own old value, a slot compiles
+        // to a masked store for lane bundles (slow on AMD processors); written into `self`
+        // from its fields, one vehicle's 22 slots compiled to scalar code with spills (135
+        // instructions more per step). Same bits every way.
+        let (old_lo, old_hi, v) = (self.min, self.max, *y);
+        let (mut lo, mut hi) = (X::zero(), X::zero());
+        let olds = old_lo.as_slice().iter().zip(old_hi.as_slice());
+        let news = lo.as_mut_slice().iter_mut().zip(hi.as_mut_slice());
+        for ((new_lo, new_hi), ((&lo, &hi), &v)) in news.zip(olds.zip(v.as_slice())) {
             // Comparisons rather than `f64::min`, whose NaN rule costs instructions: a state
             // with NaN never reaches an observer (the integration stops as diverged).
-            *new_lo = if v[i] < lo[i] { v[i] } else { lo[i] };
-            *new_hi = if v[i] > hi[i] { v[i] } else { hi[i] };
+            *new_lo = if v < lo { v } else { lo };
+            *new_hi = if v > hi { v } else { hi };
         }
+        (self.min, self.max) = (lo, hi);
     }
 }
 
