@@ -366,7 +366,7 @@ impl<X: State> Extremes<X> {
         // fresh arrays, then stored whole. Written from its own old value, a slot compiles
         // to a masked store for lane bundles (slow on AMD processors); written into `self`
         // from its fields, one vehicle's 22 slots compiled to scalar code with spills (135
-        // instructions more per step). Same bits every way.
+        // instructions more per step with AVX2). Same bits every way.
         let (old_lo, old_hi, v) = (self.min, self.max, *y);
         let (mut lo, mut hi) = (X::zero(), X::zero());
         let olds = old_lo.as_slice().iter().zip(old_hi.as_slice());
