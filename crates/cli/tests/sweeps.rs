@@ -43,6 +43,42 @@ fn k_b_sweep(out: &Path, extra: &[&str]) -> Command {
     cmd
 }
 
+/// A periodic `map` of `k_b` from 24000 to `k_b_to` (N/m, step 1000) by `c_b` from
+/// `c_b_from` to 160 (N s/m, step 10), on the setup of [`k_b_sweep`], written to `out`.
+fn k_b_c_b_map(out: &Path, k_b_to: &str, c_b_from: &str) -> Command {
+    let mut cmd = ridechaos();
+    cmd.args([
+        "map",
+        "--param",
+        "k_b",
+        "--from",
+        "24000",
+        "--to",
+        k_b_to,
+        "--step",
+        "1000",
+        "--param2",
+        "c_b",
+        "--from2",
+        c_b_from,
+        "--to2",
+        "160",
+        "--step2",
+        "10",
+        "--set",
+        "k_sf=50000",
+        "--coord",
+        "z_s",
+        "--transient",
+        "150",
+        "--periods",
+        "20",
+        "--out",
+    ])
+    .arg(out);
+    cmd
+}
+
 fn read(path: impl AsRef<Path>) -> Vec<u8> {
     let path = path.as_ref();
     fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()))
@@ -707,39 +743,8 @@ fn frequency_response_rejects_a_bad_settle_tolerance() {
 fn map_rows_in_continuation_shard_and_merge() {
     let t = tmp();
     let map = |out: &Path, extra: &[&str]| {
-        let mut cmd = ridechaos();
-        cmd.args([
-            "map",
-            "--param",
-            "k_b",
-            "--from",
-            "24000",
-            "--to",
-            "26000",
-            "--step",
-            "1000",
-            "--param2",
-            "c_b",
-            "--from2",
-            "140",
-            "--to2",
-            "160",
-            "--step2",
-            "10",
-            "--set",
-            "k_sf=50000",
-            "--coord",
-            "z_s",
-            "--transient",
-            "150",
-            "--periods",
-            "20",
-            "--mode",
-            "continuation",
-            "--out",
-        ])
-        .arg(out)
-        .args(extra);
+        let mut cmd = k_b_c_b_map(out, "26000", "140");
+        cmd.args(["--mode", "continuation"]).args(extra);
         cmd
     };
     let whole = t.path().join("whole");
@@ -800,37 +805,8 @@ fn sweep_figures_can_be_left_out_or_written_as_svg() {
         );
     };
     let map = |out: &Path, extra: &[&str]| {
-        let mut cmd = ridechaos();
-        cmd.args([
-            "map",
-            "--param",
-            "k_b",
-            "--from",
-            "24000",
-            "--to",
-            "25000",
-            "--step",
-            "1000",
-            "--param2",
-            "c_b",
-            "--from2",
-            "150",
-            "--to2",
-            "160",
-            "--step2",
-            "10",
-            "--set",
-            "k_sf=50000",
-            "--coord",
-            "z_s",
-            "--transient",
-            "150",
-            "--periods",
-            "20",
-            "--out",
-        ])
-        .arg(out)
-        .args(extra);
+        let mut cmd = k_b_c_b_map(out, "25000", "150");
+        cmd.args(extra);
         cmd
     };
     let fr_args = ["--transient", "20", "--periods", "10", "--full-windows"];
