@@ -32,22 +32,6 @@ pub trait State: Copy + Send + Sync + std::fmt::Debug + 'static {
         }
     }
 
-    /// [`State::add_scaled_into`] group by group ([`crate::System::state_groups`]; no
-    /// groups: the whole state at once). The same operations on every component whatever
-    /// the grouping.
-    #[inline(always)]
-    fn add_scaled_in_groups(&self, a: f64, x: &Self, out: &mut Self, groups: &[(usize, usize)]) {
-        if groups.is_empty() {
-            return self.add_scaled_into(a, x, out);
-        }
-        let (y, x, out) = (self.as_slice(), x.as_slice(), out.as_mut_slice());
-        for &(start, end) in groups {
-            for i in start..end {
-                out[i] = y[i] + a * x[i];
-            }
-        }
-    }
-
     /// Whether every component is finite and no larger in magnitude than `bound`.
     #[inline]
     fn is_bounded_by(&self, bound: f64) -> bool {
@@ -75,20 +59,6 @@ impl<const N: usize> State for [f64; N] {
     fn add_scaled(&self, a: f64, x: &Self) -> Self {
         // Built in place: no copy of `self` first (a 176-byte copy is a library call).
         std::array::from_fn(|i| self[i] + a * x[i])
-    }
-    #[inline(always)]
-    fn add_scaled_in_groups(&self, a: f64, x: &Self, out: &mut Self, groups: &[(usize, usize)]) {
-        // Indices bounded by the constant length: no bounds checks, and a group of four is
-        // one vector operation (the slices of the default, even checked once per group,
-        // measured 3 % slower on one vehicle trajectory).
-        if groups.is_empty() {
-            return self.add_scaled_into(a, x, out);
-        }
-        for &(start, end) in groups {
-            for i in start..end.min(N) {
-                out[i] = self[i] + a * x[i];
-            }
-        }
     }
 }
 
@@ -163,23 +133,6 @@ mod tests {
             .collect();
         assert_eq!(flat, expect);
         assert!((s.vector(0)[0] - 3.0).abs() < 1e-15 && (s.vector(0)[1] - 4.0).abs() < 1e-15);
-    }
-
-    #[test]
-    fn stages_formed_in_groups_have_the_bits_of_whole_ones() {
-        let groups = [(0, 2), (2, 3), (3, 7)];
-        let y: [f64; 7] = std::array::from_fn(|i| (i as f64 * 0.37).sin());
-        let x: [f64; 7] = std::array::from_fn(|i| (i as f64 * 1.3).cos());
-        // NaN first: every component must be written.
-        let (mut whole, mut grouped) = ([0.0; 7], [f64::NAN; 7]);
-        y.add_scaled_into(0.3, &x, &mut whole);
-        y.add_scaled_in_groups(0.3, &x, &mut grouped, &groups);
-        assert_eq!(whole.map(f64::to_bits), grouped.map(f64::to_bits));
-        // The default (slices) for a state that is not an array.
-        let (ty, tx) = (TangentState([y]), TangentState([x]));
-        let mut tangent = TangentState([[f64::NAN; 7]]);
-        ty.add_scaled_in_groups(0.3, &tx, &mut tangent, &groups);
-        assert_eq!(whole.map(f64::to_bits), tangent.0[0].map(f64::to_bits));
     }
 
     #[test]

@@ -20,15 +20,23 @@ pub trait System: Sync {
         *out = self.rhs(t, y);
     }
 
-    /// The groups of state components (ranges of indices, in order, covering the state)
-    /// that the right-hand side reads and writes together, for example a model's four
-    /// wheels as one vector; empty (the default) for the whole state as one group. A
-    /// fixed-step integrator (RK4) forms its stages group by group, so that each of the
-    /// right-hand side's vector loads finds its value in one store (a load spanning several
-    /// stores waits for them to reach the cache). Only the speed depends on it: every
-    /// component is computed by the same operations either way.
-    fn state_groups(&self) -> &[(usize, usize)] {
-        &[]
+    /// `f(t, y + a k)` written into `out`: the right-hand side at a Runge-Kutta stage. By
+    /// default the stage's state `y + a k` is formed in `probe` (scratch space), component by
+    /// component, and read back. Override to form it inside the right-hand side, where it
+    /// need not go through memory (the vehicle's: see `README.md`, Speed); the bits must be
+    /// those of the default.
+    #[inline(always)]
+    fn rhs_at_stage_into(
+        &self,
+        t: f64,
+        y: &Self::State,
+        a: f64,
+        k: &Self::State,
+        probe: &mut Self::State,
+        out: &mut Self::State,
+    ) {
+        y.add_scaled_into(a, k, probe);
+        self.rhs_into(t, probe, out);
     }
 
     /// Number of active components (a model may store fewer than the state's capacity).

@@ -3,7 +3,7 @@
 use ridechaos_core::integrate::{integrate, Rk4, Stepper};
 use ridechaos_core::observe::Recorder;
 use ridechaos_core::{Linearized, System};
-use ridechaos_models::vehicle::{Params, Seats, Vehicle, VehicleState, STATE_LEN};
+use ridechaos_models::vehicle::{Params, Seats, TyreContact, Vehicle, VehicleState, STATE_LEN};
 
 /// Every subset of the four seats.
 fn all_seat_sets() -> Vec<Seats> {
@@ -422,7 +422,7 @@ fn fast_path_gives_the_bits_of_the_scalar_reference() {
                 Vehicle::with_general_powers(&params, seats).unwrap(),
                 Vehicle::new(&params, seats)
                     .unwrap()
-                    .with_tyre_contact(ridechaos_models::vehicle::TyreContact::Unilateral),
+                    .with_tyre_contact(TyreContact::Unilateral),
             ] {
                 for _ in 0..100 {
                     // Angles beyond the series limit now and then.
@@ -439,7 +439,6 @@ fn fast_path_gives_the_bits_of_the_scalar_reference() {
 
 #[test]
 fn tangent_model_matches_dual_numbers_with_the_rhs_own_f() {
-    use ridechaos_models::vehicle::TyreContact;
     let mut rng = Mix(31);
     let general = Params {
         n_sf: 1.37,
@@ -574,10 +573,11 @@ fn rk4_bits<S: System<State = VehicleState>>(system: &S, period: f64) -> [u64; S
     Stepper::<S>::y(&rk4).map(f64::to_bits)
 }
 
-/// The vehicle seen without its state groups: RK4 forms its stages over the whole state.
-struct Ungrouped<'a>(&'a Vehicle);
+/// The vehicle with the default stages: RK4 forms each in memory, then calls the right-hand
+/// side.
+struct StagesInMemory<'a>(&'a Vehicle);
 
-impl System for Ungrouped<'_> {
+impl System for StagesInMemory<'_> {
     type State = VehicleState;
     fn rhs(&self, t: f64, y: &VehicleState) -> VehicleState {
         self.0.rhs(t, y)
@@ -591,23 +591,21 @@ impl System for Ungrouped<'_> {
 }
 
 #[test]
-fn state_groups_tile_the_state_and_keep_the_bits_of_rk4() {
+fn stages_formed_as_the_right_hand_side_reads_them_keep_the_bits_of_rk4() {
+    // The vehicle forms each RK4 stage `y + a k` inside its right-hand side; the default
+    // forms it in memory first. Every seat count and both contact laws, 20 periods.
     for seats in all_seat_sets() {
-        let mut vehicle = Vehicle::new(&Params::default(), seats).unwrap();
-        vehicle.tabulate_road(200);
-        let groups = vehicle.state_groups();
-        // In order, without gaps or overlaps, from 0 to the end of the state; the wheels
-        // (four displacements, four velocities) are groups of their own.
-        assert_eq!(groups.first().map(|g| g.0), Some(0));
-        assert_eq!(groups.last().map(|g| g.1), Some(STATE_LEN));
-        assert!(groups.windows(2).all(|w| w[0].1 == w[1].0));
-        assert!(groups.iter().all(|g| g.0 <= g.1));
-        assert!(groups.iter().filter(|g| g.1 - g.0 == 4).count() >= 2);
-        let period = vehicle.forcing_period().unwrap();
-        let grouped = rk4_bits(&vehicle, period);
-        let whole = rk4_bits(&Ungrouped(&vehicle), period);
-        assert_eq!(grouped, whole, "seats {seats:?}");
-        // The integration moved the state (not a comparison of two zero states).
-        assert!(grouped.iter().any(|&b| b != 0));
+        for law in [TyreContact::Bilateral, TyreContact::Unilateral] {
+            let mut vehicle = Vehicle::new(&Params::default(), seats)
+                .unwrap()
+                .with_tyre_contact(law);
+            vehicle.tabulate_road(200);
+            let period = vehicle.forcing_period().unwrap();
+            let inside = rk4_bits(&vehicle, period);
+            let in_memory = rk4_bits(&StagesInMemory(&vehicle), period);
+            assert_eq!(inside, in_memory, "seats {seats:?}, {law:?}");
+            // The integration moved the state (not a comparison of two zero states).
+            assert!(inside.iter().any(|&b| b != 0));
+        }
     }
 }

@@ -86,14 +86,11 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         let (y, k1) = (&self.y[now], &self.f[now]);
         let [k2, k3, k4] = &mut self.stages;
         let probe = &mut self.probe;
-        let groups = system.state_groups();
-        // Stages `y + a k`, formed in the groups the right-hand side reads.
-        y.add_scaled_in_groups(0.5 * h, k1, probe, groups);
-        system.rhs_into(t + 0.5 * h, probe, k2);
-        y.add_scaled_in_groups(0.5 * h, k2, probe, groups);
-        system.rhs_into(t + 0.5 * h, probe, k3);
-        y.add_scaled_in_groups(h, k3, probe, groups);
-        system.rhs_into(t + h, probe, k4);
+        // Stages `y + a k`, formed by the system (in `probe`, or as its right-hand side reads
+        // them).
+        system.rhs_at_stage_into(t + 0.5 * h, y, 0.5 * h, k1, probe, k2);
+        system.rhs_at_stage_into(t + 0.5 * h, y, 0.5 * h, k2, probe, k3);
+        system.rhs_at_stage_into(t + h, y, h, k3, probe, k4);
         let c = h / 6.0;
         let [y0, y1] = &mut self.y;
         let (y, y_new) = if now == 0 { (&*y0, y1) } else { (&*y1, y0) };

@@ -60,6 +60,29 @@ fn transmitted<T: Lane>(law: TyreContact, spring_damper: T, value: T) -> T {
     }
 }
 
+/// A state as the right-hand side reads it: `y` itself, or a Runge-Kutta stage `y + a k`
+/// formed component by component as it is read.
+#[derive(Clone, Copy)]
+enum StateRead<'a, T> {
+    Plain(&'a [T; STATE_LEN]),
+    Stage {
+        y: &'a [T; STATE_LEN],
+        a: f64,
+        k: &'a [T; STATE_LEN],
+    },
+}
+
+impl<T: Lane> StateRead<'_, T> {
+    /// Component `i`.
+    #[inline(always)]
+    fn at(self, i: usize) -> T {
+        match self {
+            StateRead::Plain(y) => y[i],
+            StateRead::Stage { y, a, k } => y[i] + T::splat(a) * k[i],
+        }
+    }
+}
+
 /// The spring laws of the four corners as the right-hand side reads them: corner by corner,
 /// so that constant laws fold their dispatch even where the corner loop does not unroll.
 trait SpringLaws: Copy {
@@ -240,7 +263,30 @@ impl<T: Lane> Coefficients<T> {
         y: &[T; STATE_LEN],
         out: &mut [T; STATE_LEN],
     ) {
-        self.evaluate(road_height, road_rate, y, out, None)
+        self.evaluate(road_height, road_rate, StateRead::Plain(y), out, None)
+    }
+
+    /// `f(t, y + a k)`: [`Self::derivative_into`] at a Runge-Kutta stage, whose state is
+    /// formed as it is read (the operations of `State::add_scaled_into`, the same bits),
+    /// instead of being written to memory and read back.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn derivative_at_stage_into(
+        &self,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        y: &[T; STATE_LEN],
+        a: f64,
+        k: &[T; STATE_LEN],
+        out: &mut [T; STATE_LEN],
+    ) {
+        self.evaluate(
+            road_height,
+            road_rate,
+            StateRead::Stage { y, a, k },
+            out,
+            None,
+        )
     }
 
     /// [`Self::derivative_into`], recording into `factors` the derivatives of the nonlinear
@@ -254,7 +300,13 @@ impl<T: Lane> Coefficients<T> {
         out: &mut [T; STATE_LEN],
         factors: &mut Factors<T>,
     ) {
-        self.evaluate(road_height, road_rate, y, out, Some(factors))
+        self.evaluate(
+            road_height,
+            road_rate,
+            StateRead::Plain(y),
+            out,
+            Some(factors),
+        )
     }
 
     #[inline(always)]
@@ -262,7 +314,7 @@ impl<T: Lane> Coefficients<T> {
         &self,
         road_height: &[T; 4],
         road_rate: &[T; 4],
-        y: &[T; STATE_LEN],
+        y: StateRead<'_, T>,
         out: &mut [T; STATE_LEN],
         factors: Option<&mut Factors<T>>,
     ) {
@@ -358,7 +410,7 @@ impl<T: Lane> Coefficients<T> {
         laws: impl SpringLaws,
         road_height: &[T; 4],
         road_rate: &[T; 4],
-        y: &[T; STATE_LEN],
+        y: StateRead<'_, T>,
         out: &mut [T; STATE_LEN],
         factors: Option<&mut Factors<T>>,
     ) {
@@ -378,16 +430,19 @@ impl<T: Lane> Coefficients<T> {
         laws: impl SpringLaws,
         road_height: &[T; 4],
         road_rate: &[T; 4],
-        y: &[T; STATE_LEN],
+        y: StateRead<'_, T>,
         out: &mut [T; STATE_LEN],
         mut factors: Option<&mut Factors<T>>,
     ) {
         let np = NP;
         let dof = 7 + np;
         let zero = T::splat(0.0);
-        // Body and wheel displacements and velocities, read in place (not copied).
-        let q = &y[np..np + 7];
-        let v = &y[dof + np..dof + np + 7];
+        // Seat, body and wheel displacements and velocities (the loops unroll: constant
+        // indices, values kept in registers).
+        let seat_q: [T; NP] = std::array::from_fn(|s| y.at(s));
+        let seat_v: [T; NP] = std::array::from_fn(|s| y.at(dof + s));
+        let q: [T; 7] = std::array::from_fn(|i| y.at(np + i));
+        let v: [T; 7] = std::array::from_fn(|i| y.at(dof + np + i));
         let (sin_phi, cos_phi) = trig::sin_cos_lanes(q[1]);
         let (sin_theta, cos_theta) = trig::sin_cos_lanes(q[2]);
         let roll_rate = cos_phi * v[1];
@@ -416,10 +471,10 @@ impl<T: Lane> Coefficients<T> {
             *slot = v[i];
         }
         for s in 0..np {
-            out[s] = y[dof + s];
+            out[s] = seat_v[s];
             let (disp, vel) = point!(self.seat_x[s], self.seat_y[s]);
-            let elastic =
-                (y[s] - disp) * self.seat_stiffness[s] + (y[dof + s] - vel) * self.seat_damping[s];
+            let elastic = (seat_q[s] - disp) * self.seat_stiffness[s]
+                + (seat_v[s] - vel) * self.seat_damping[s];
             out[dof + s] = -elastic * self.seat_inv_mass[s];
             let on_body = elastic - self.seat_weight[s];
             heave = heave + on_body;

@@ -63,6 +63,23 @@ impl Isa {
         T::derivative_into(self, c, height, rate, y, out)
     }
 
+    /// [`Coefficients::derivative_at_stage_into`] of one vehicle compiled for this
+    /// instruction set.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn derivative_at_stage_into(
+        self,
+        c: &Coefficients<f64>,
+        height: &[f64; 4],
+        rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+        a: f64,
+        k: &[f64; STATE_LEN],
+        out: &mut [f64; STATE_LEN],
+    ) {
+        <f64 as StageKernels>::derivative_at_stage_into(self, c, height, rate, y, a, k, out)
+    }
+
     /// [`tangent_into`] compiled for this instruction set.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
@@ -174,6 +191,23 @@ pub(super) trait Kernels: Lane {
     );
 }
 
+/// One vehicle's right-hand side at a Runge-Kutta stage, compiled here once as [`Kernels`]
+/// are.
+pub(super) trait StageKernels: Lane {
+    /// [`Coefficients::derivative_at_stage_into`] compiled for `isa`.
+    #[allow(clippy::too_many_arguments)]
+    fn derivative_at_stage_into(
+        isa: Isa,
+        c: &Coefficients<Self>,
+        height: &[Self; 4],
+        rate: &[Self; 4],
+        y: &[Self; STATE_LEN],
+        a: f64,
+        k: &[Self; STATE_LEN],
+        out: &mut [Self; STATE_LEN],
+    );
+}
+
 /// The lane types of the tangent dynamics in lanes (four or eight vehicles side by side),
 /// compiled here once as [`Kernels`] are.
 pub(super) trait TangentKernels: Kernels {
@@ -270,6 +304,18 @@ kernels!(Kernels::derivative_into for [
     out: &mut [L; STATE_LEN],
 ) => c.derivative_into(height, rate, y, out));
 
+kernels!(StageKernels::derivative_at_stage_into for [
+    f64 => one_vehicle_stage,
+] (
+    c: &Coefficients<L>,
+    height: &[L; 4],
+    rate: &[L; 4],
+    y: &[L; STATE_LEN],
+    a: f64,
+    k: &[L; STATE_LEN],
+    out: &mut [L; STATE_LEN],
+) => c.derivative_at_stage_into(height, rate, y, a, k, out));
+
 kernels!(TangentKernels::tangent_into for [
     Pack<4> => four_vehicles_tangent,
     Pack<8> => eight_vehicles_tangent,
@@ -365,10 +411,56 @@ mod tests {
                                 v
                             })
                             .collect();
+                        // A Runge-Kutta stage `y + a k` of that state.
+                        let k: [f64; STATE_LEN] = std::array::from_fn(|i| {
+                            if i < 2 * seats.dof() {
+                                40.0 * uniform()
+                            } else {
+                                0.0
+                            }
+                        });
+                        let a = 0.5 * 0.0016;
+                        let stage: [f64; STATE_LEN] = std::array::from_fn(|i| y[i] + a * k[i]);
                         let run = |isa: Isa| {
                             let (mut f, mut g) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
                             let mut factors = Factors::default();
                             isa.derivative_into(c, &height, &rate, &y, &mut f);
+                            let (mut at_stage, mut of_stage) = ([0.0; STATE_LEN], [0.0; STATE_LEN]);
+                            isa.derivative_at_stage_into(
+                                c,
+                                &height,
+                                &rate,
+                                &y,
+                                a,
+                                &k,
+                                &mut at_stage,
+                            );
+                            isa.derivative_into(c, &height, &rate, &stage, &mut of_stage);
+                            assert_eq!(
+                                at_stage.map(f64::to_bits),
+                                of_stage.map(f64::to_bits),
+                                "{seats} {isa:?}: the stage formed as it is read"
+                            );
+                            assert_ne!(
+                                at_stage.map(f64::to_bits),
+                                f.map(f64::to_bits),
+                                "{seats}: the stage moved the state"
+                            );
+                            let mut baseline_stage = [0.0; STATE_LEN];
+                            Isa::Baseline.derivative_at_stage_into(
+                                c,
+                                &height,
+                                &rate,
+                                &y,
+                                a,
+                                &k,
+                                &mut baseline_stage,
+                            );
+                            assert_eq!(
+                                at_stage.map(f64::to_bits),
+                                baseline_stage.map(f64::to_bits),
+                                "{seats} {isa:?}: the stage against the baseline's"
+                            );
                             isa.linearize_into(c, &height, &rate, &y, &mut g, &mut factors);
                             let tyres = isa.tyre_forces(c, &height, &rate, &y);
                             let mut jv = vec![[0.0; STATE_LEN]; vs.len()];

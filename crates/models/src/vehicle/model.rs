@@ -173,9 +173,6 @@ pub struct FullVehicle<R: Road = SineRoad> {
     road_table: Option<RoadTable>,
     /// The instruction set of the right-hand side (the four corners side by side).
     isa: Isa,
-    /// Seat, body and wheel displacements, then velocities, then the unused tail: the
-    /// groups the right-hand side reads and writes ([`System::state_groups`]).
-    state_groups: [(usize, usize); 7],
 }
 
 /// The paper's model: the full vehicle on the sinusoidal road.
@@ -290,7 +287,6 @@ impl<R: Road> FullVehicle<R> {
             coefficients,
             road_table: None,
             isa: Isa::detect(),
-            state_groups: state_groups(seats.dof()),
         })
     }
 
@@ -607,21 +603,6 @@ impl<R: Road> FullVehicle<R> {
     }
 }
 
-/// [`FullVehicle`]'s state groups for `dof` degrees of freedom (`dof - 7` seats).
-fn state_groups(dof: usize) -> [(usize, usize); 7] {
-    let seats = dof - 7;
-    let (body, wheels) = (seats, seats + 3);
-    [
-        (0, body),
-        (body, wheels),
-        (wheels, dof),
-        (dof, dof + body),
-        (dof + body, dof + wheels),
-        (dof + wheels, 2 * dof),
-        (2 * dof, STATE_LEN),
-    ]
-}
-
 /// The constants of the real right-hand side.
 fn coefficients(
     params: &Params,
@@ -681,8 +662,26 @@ impl<R: Road> System for FullVehicle<R> {
             .derivative_into(&self.coefficients, &road.height, &road.rate, y, out)
     }
 
-    fn state_groups(&self) -> &[(usize, usize)] {
-        &self.state_groups
+    #[inline(always)]
+    fn rhs_at_stage_into(
+        &self,
+        t: f64,
+        y: &VehicleState,
+        a: f64,
+        k: &VehicleState,
+        _probe: &mut VehicleState,
+        out: &mut VehicleState,
+    ) {
+        let road = self.road_inputs(t);
+        self.isa.derivative_at_stage_into(
+            &self.coefficients,
+            &road.height,
+            &road.rate,
+            y,
+            a,
+            k,
+            out,
+        )
     }
 
     fn dim(&self) -> usize {
