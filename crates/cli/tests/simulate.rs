@@ -74,7 +74,9 @@ fn the_same_command_gives_the_same_bytes() {
             .arg(&out)
             .assert()
             .success();
-        std::fs::read(out.join("timeseries.csv")).unwrap()
+        // Written as they come with one thread, by a writer thread with two.
+        let read = |name: &str| std::fs::read(out.join(name)).unwrap();
+        (read("timeseries.csv"), read("timeseries.npy"))
     };
     assert_eq!(run("a", "1"), run("b", "2"));
 }
