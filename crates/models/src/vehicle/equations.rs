@@ -83,6 +83,17 @@ impl<T: Lane> StateRead<'_, T> {
     }
 }
 
+/// A state's components as the right-hand side reads them: seat displacements and
+/// velocities (one per occupied seat), then body and wheel displacements and velocities
+/// (`z_s, phi, theta` and the four wheels).
+#[derive(Clone, Copy)]
+struct Components<'a, T> {
+    seat_q: &'a [T],
+    seat_v: &'a [T],
+    q: &'a [T],
+    v: &'a [T],
+}
+
 /// The spring laws of the four corners as the right-hand side reads them: corner by corner,
 /// so that constant laws fold their dispatch even where the corner loop does not unroll.
 trait SpringLaws: Copy {
@@ -432,17 +443,58 @@ impl<T: Lane> Coefficients<T> {
         road_rate: &[T; 4],
         y: StateRead<'_, T>,
         out: &mut [T; STATE_LEN],
+        factors: Option<&mut Factors<T>>,
+    ) {
+        let dof = 7 + NP;
+        match y {
+            // Read in place (the lanes' wide values then feed the arithmetic straight from
+            // memory; copies would spill).
+            StateRead::Plain(y) => {
+                let state = Components {
+                    seat_q: &y[..NP],
+                    seat_v: &y[dof..dof + NP],
+                    q: &y[NP..NP + 7],
+                    v: &y[dof + NP..dof + NP + 7],
+                };
+                self.evaluate_components::<NP>(laws, road_height, road_rate, state, out, factors)
+            }
+            // Formed here (the loops unroll: constant indices, values in registers).
+            StateRead::Stage { .. } => {
+                let seat_q: [T; NP] = std::array::from_fn(|s| y.at(s));
+                let seat_v: [T; NP] = std::array::from_fn(|s| y.at(dof + s));
+                let q: [T; 7] = std::array::from_fn(|i| y.at(NP + i));
+                let v: [T; 7] = std::array::from_fn(|i| y.at(dof + NP + i));
+                let state = Components {
+                    seat_q: &seat_q,
+                    seat_v: &seat_v,
+                    q: &q,
+                    v: &v,
+                };
+                self.evaluate_components::<NP>(laws, road_height, road_rate, state, out, factors)
+            }
+        }
+    }
+
+    /// The right-hand side for `NP` occupied seats from the state's components.
+    #[inline(always)]
+    fn evaluate_components<const NP: usize>(
+        &self,
+        laws: impl SpringLaws,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        state: Components<'_, T>,
+        out: &mut [T; STATE_LEN],
         mut factors: Option<&mut Factors<T>>,
     ) {
         let np = NP;
         let dof = 7 + np;
         let zero = T::splat(0.0);
-        // Seat, body and wheel displacements and velocities (the loops unroll: constant
-        // indices, values kept in registers).
-        let seat_q: [T; NP] = std::array::from_fn(|s| y.at(s));
-        let seat_v: [T; NP] = std::array::from_fn(|s| y.at(dof + s));
-        let q: [T; 7] = std::array::from_fn(|i| y.at(np + i));
-        let v: [T; 7] = std::array::from_fn(|i| y.at(dof + np + i));
+        let Components {
+            seat_q,
+            seat_v,
+            q,
+            v,
+        } = state;
         let (sin_phi, cos_phi) = trig::sin_cos_lanes(q[1]);
         let (sin_theta, cos_theta) = trig::sin_cos_lanes(q[2]);
         let roll_rate = cos_phi * v[1];
