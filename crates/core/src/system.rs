@@ -23,7 +23,7 @@ pub trait System: Sync {
     /// `f(t, y + a k)` written into `out`: the right-hand side at a Runge-Kutta stage. By
     /// default the stage's state `y + a k` is formed in `probe` (scratch space), component by
     /// component, and read back. Override to form it inside the right-hand side, where it
-    /// need not go through memory (the vehicle's: see `README.md`, Speed); the bits must be
+    /// need not go through memory (the vehicle's: see `README.md`, Benchmarks); the bits must be
     /// those of the default.
     #[inline(always)]
     fn rhs_at_stage_into(
