@@ -31,9 +31,11 @@ impl Isa {
     /// The widest set in use on this processor: AVX-512 (F and VL) where
     /// [`isa::avx512`] allows it (AMD processors that have it), else AVX2.
     /// AVX-512 serves eight vehicles side by side with 512-bit registers, and four vehicles
-    /// or one vehicle's four corners with its 32 vector registers (fewer spills: one
-    /// trajectory of 1000 periods in 0.0275 s against 0.0285 s with AVX2, medians of 8
-    /// alternated runs, integration loop included, on a Zen 5 AMD EPYC).
+    /// with its 32 vector registers. One vehicle's right-hand side (its four corners side by
+    /// side) takes the AVX2 copy even there: with its RK4 stages formed inside it, one
+    /// trajectory of 1000 periods from the command line took 0.0394-0.0404 s against
+    /// 0.0432-0.0441 s with the AVX-512 copy (best of 31 alternated runs, twice, on a Zen 5
+    /// AMD EPYC; the integration loop in AVX-512 both times).
     pub fn detect() -> Isa {
         if isa::avx512() {
             Isa::Avx512
@@ -77,7 +79,13 @@ impl Isa {
         k: &[f64; STATE_LEN],
         out: &mut [f64; STATE_LEN],
     ) {
-        <f64 as StageKernels>::derivative_at_stage_into(self, c, height, rate, y, a, k, out)
+        #[cfg(target_arch = "x86_64")]
+        if self.is_wide() {
+            // SAFETY: the instruction set was detected on this processor (AVX-512 implies
+            // AVX2).
+            return unsafe { one_vehicle::derivative_at_stage_avx2(c, height, rate, y, a, k, out) };
+        }
+        one_vehicle::derivative_at_stage(c, height, rate, y, a, k, out)
     }
 
     /// [`tangent_into`] compiled for this instruction set.
@@ -191,21 +199,27 @@ pub(super) trait Kernels: Lane {
     );
 }
 
-/// One vehicle's right-hand side at a Runge-Kutta stage, compiled here once as [`Kernels`]
-/// are.
-pub(super) trait StageKernels: Lane {
-    /// [`Coefficients::derivative_at_stage_into`] compiled for `isa`.
-    #[allow(clippy::too_many_arguments)]
-    fn derivative_at_stage_into(
+/// One vehicle: the AVX2 copy wherever 256-bit registers are in use ([`Isa::detect`]).
+impl Kernels for f64 {
+    #[inline(always)]
+    fn derivative_into(
         isa: Isa,
-        c: &Coefficients<Self>,
-        height: &[Self; 4],
-        rate: &[Self; 4],
-        y: &[Self; STATE_LEN],
-        a: f64,
-        k: &[Self; STATE_LEN],
-        out: &mut [Self; STATE_LEN],
-    );
+        c: &Coefficients<f64>,
+        height: &[f64; 4],
+        rate: &[f64; 4],
+        y: &[f64; STATE_LEN],
+        out: &mut [f64; STATE_LEN],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if isa.is_wide() {
+            // SAFETY: the instruction set was detected on this processor (AVX-512 implies
+            // AVX2).
+            return unsafe { one_vehicle::derivative_avx2(c, height, rate, y, out) };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = isa;
+        one_vehicle::derivative(c, height, rate, y, out)
+    }
 }
 
 /// The lane types of the tangent dynamics in lanes (four or eight vehicles side by side),
@@ -293,7 +307,6 @@ macro_rules! kernels {
 }
 
 kernels!(Kernels::derivative_into for [
-    f64 => one_vehicle_rhs,
     Pack<4> => four_vehicles,
     Pack<8> => eight_vehicles,
 ] (
@@ -303,18 +316,6 @@ kernels!(Kernels::derivative_into for [
     y: &[L; STATE_LEN],
     out: &mut [L; STATE_LEN],
 ) => c.derivative_into(height, rate, y, out));
-
-kernels!(StageKernels::derivative_at_stage_into for [
-    f64 => one_vehicle_stage,
-] (
-    c: &Coefficients<L>,
-    height: &[L; 4],
-    rate: &[L; 4],
-    y: &[L; STATE_LEN],
-    a: f64,
-    k: &[L; STATE_LEN],
-    out: &mut [L; STATE_LEN],
-) => c.derivative_at_stage_into(height, rate, y, a, k, out));
 
 kernels!(TangentKernels::tangent_into for [
     Pack<4> => four_vehicles_tangent,
@@ -329,9 +330,37 @@ kernels!(TangentKernels::tangent_into for [
     jv_out: &mut [L; STATE_LEN],
 ) => tangent_into(c, height, rate, y, v, f_out, jv_out));
 
-/// One vehicle's tyre forces, linearisation and `J v`: the baseline and AVX2 copies.
+/// One vehicle's right-hand side (at a state or a stage), tyre forces, linearisation and
+/// `J v`: the baseline and AVX2 copies.
 mod one_vehicle {
     use super::*;
+
+    compiled_for!([derivative: baseline, derivative_avx2: "avx2"] {
+        fn (
+            c: &Coefficients<f64>,
+            height: &[f64; 4],
+            rate: &[f64; 4],
+            y: &[f64; STATE_LEN],
+            out: &mut [f64; STATE_LEN],
+        ) {
+            c.derivative_into(height, rate, y, out)
+        }
+    });
+
+    compiled_for!([derivative_at_stage: baseline, derivative_at_stage_avx2: "avx2"] {
+        #[allow(clippy::too_many_arguments)]
+        fn (
+            c: &Coefficients<f64>,
+            height: &[f64; 4],
+            rate: &[f64; 4],
+            y: &[f64; STATE_LEN],
+            a: f64,
+            k: &[f64; STATE_LEN],
+            out: &mut [f64; STATE_LEN],
+        ) {
+            c.derivative_at_stage_into(height, rate, y, a, k, out)
+        }
+    });
 
     compiled_for!([tyre_forces: baseline, tyre_forces_avx2: "avx2"] {
         fn (
