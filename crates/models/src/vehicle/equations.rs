@@ -72,17 +72,6 @@ enum StateRead<'a, T> {
     },
 }
 
-impl<T: Lane> StateRead<'_, T> {
-    /// Component `i`.
-    #[inline(always)]
-    fn at(self, i: usize) -> T {
-        match self {
-            StateRead::Plain(y) => y[i],
-            StateRead::Stage { y, a, k } => y[i] + T::splat(a) * k[i],
-        }
-    }
-}
-
 /// A state's components as the right-hand side reads them: seat displacements and
 /// velocities (one per occupied seat), then body and wheel displacements and velocities
 /// (`z_s, phi, theta` and the four wheels).
@@ -459,11 +448,13 @@ impl<T: Lane> Coefficients<T> {
                 self.evaluate_components::<NP>(laws, road_height, road_rate, state, out, factors)
             }
             // Formed here (the loops unroll: constant indices, values in registers).
-            StateRead::Stage { .. } => {
-                let seat_q: [T; NP] = std::array::from_fn(|s| y.at(s));
-                let seat_v: [T; NP] = std::array::from_fn(|s| y.at(dof + s));
-                let q: [T; 7] = std::array::from_fn(|i| y.at(NP + i));
-                let v: [T; 7] = std::array::from_fn(|i| y.at(dof + NP + i));
+            StateRead::Stage { y, a, k } => {
+                let a = T::splat(a);
+                let at = |i: usize| y[i] + a * k[i];
+                let seat_q: [T; NP] = std::array::from_fn(&at);
+                let seat_v: [T; NP] = std::array::from_fn(|s| at(dof + s));
+                let q: [T; 7] = std::array::from_fn(|i| at(NP + i));
+                let v: [T; 7] = std::array::from_fn(|i| at(dof + NP + i));
                 let state = Components {
                     seat_q: &seat_q,
                     seat_v: &seat_v,
