@@ -94,11 +94,11 @@ trait SpringLaws: Copy {
 
 /// The paper's spring laws, as constants: x sqrt|x| suspensions, x sqrt(sqrt|x|) tyres.
 #[derive(Clone, Copy)]
-struct PaperLaws;
+pub(super) struct PaperLaws;
 
 impl PaperLaws {
-    const SUSPENSION: [Power; 4] = [Power::OneAndHalf; 4];
-    const TYRE: [Power; 4] = [Power::OneAndQuarter; 4];
+    pub(super) const SUSPENSION: [Power; 4] = [Power::OneAndHalf; 4];
+    pub(super) const TYRE: [Power; 4] = [Power::OneAndQuarter; 4];
 }
 
 impl SpringLaws for PaperLaws {
@@ -153,6 +153,11 @@ pub(super) struct Coefficients<T> {
     pub tyre_deflection: [T; 4],
     pub tyre_power: [Power; 4],
     pub tyre_damping: [T; 4],
+    /// Whether `suspension_power` and `tyre_power` are the paper's laws
+    /// ([`PaperLaws::SUSPENSION`], [`PaperLaws::TYRE`]): flags set with the laws, so that
+    /// each evaluation tests a flag instead of comparing the arrays.
+    pub paper_suspensions: bool,
+    pub paper_tyres: bool,
     pub inv_unsprung_mass: [T; 4],
     pub inv_m_s: T,
     pub inv_i_phi: T,
@@ -199,6 +204,8 @@ impl Coefficients<f64> {
             tyre_deflection: four(&|c| c.tyre_deflection),
             tyre_power: c.tyre_power,
             tyre_damping: four(&|c| c.tyre_damping),
+            paper_suspensions: c.paper_suspensions,
+            paper_tyres: c.paper_tyres,
             inv_unsprung_mass: four(&|c| c.inv_unsprung_mass),
             inv_m_s: one(&|c| c.inv_m_s),
             inv_i_phi: one(&|c| c.inv_i_phi),
@@ -225,7 +232,7 @@ impl Coefficients<f64> {
         /// `E` (m), and a constant below `E^(1/4)` = 0.031623.
         const DECISIVE_EXTENSION: f64 = 1e-6;
         const QUARTER_POWER_BELOW: f64 = 0.0316;
-        if self.tyre_power != PaperLaws::TYRE {
+        if !self.paper_tyres {
             return None;
         }
         let wheel = self.seats + 3;
@@ -331,7 +338,7 @@ impl<T: Lane> Coefficients<T> {
     /// Whether every corner has the paper's spring laws.
     #[inline(always)]
     fn has_paper_laws(&self) -> bool {
-        self.suspension_power == PaperLaws::SUSPENSION && self.tyre_power == PaperLaws::TYRE
+        self.paper_suspensions && self.paper_tyres
     }
 
     /// The spring laws of the coefficients, read corner by corner.
@@ -353,7 +360,7 @@ impl<T: Lane> Coefficients<T> {
         y: &[T; STATE_LEN],
     ) -> [T; 4] {
         // The paper's law as a constant (no dispatch per corner), as in `evaluate`.
-        if self.tyre_power == PaperLaws::TYRE {
+        if self.paper_tyres {
             self.tyre_forces_with(PaperLaws, road_height, road_rate, y)
         } else {
             self.tyre_forces_with(self.given_laws(), road_height, road_rate, y)
@@ -486,8 +493,7 @@ impl<T: Lane> Coefficients<T> {
             q,
             v,
         } = state;
-        let (sin_phi, cos_phi) = trig::sin_cos_lanes(q[1]);
-        let (sin_theta, cos_theta) = trig::sin_cos_lanes(q[2]);
+        let ((sin_phi, cos_phi), (sin_theta, cos_theta)) = trig::sin_cos_two_lanes(q[1], q[2]);
         let roll_rate = cos_phi * v[1];
         let pitch_rate = cos_theta * v[2];
         // Vertical displacement and velocity of the body point (x, y) (a macro: a closure is

@@ -398,6 +398,28 @@ mod tests {
     use super::*;
     use crate::vehicle::{Params, Seats, TyreContact, Vehicle};
 
+    /// The flags that choose the paper's spring-law copy follow the exponents, corner by
+    /// corner (a wrong flag would evaluate other laws as the paper's).
+    #[test]
+    fn the_paper_law_flags_follow_the_exponents() {
+        let flags = |params: Params| {
+            let vehicle = Vehicle::new(&params, Seats::all()).unwrap();
+            let c = vehicle.coefficients();
+            (c.paper_suspensions, c.paper_tyres)
+        };
+        assert_eq!(flags(Params::default()), (true, true));
+        let suspension = Params {
+            n_sr: 1.4,
+            ..Params::default()
+        };
+        assert_eq!(flags(suspension), (false, true));
+        let tyre = Params {
+            n_usf: 1.0,
+            ..Params::default()
+        };
+        assert_eq!(flags(tyre), (true, false));
+    }
+
     /// One vehicle's right-hand side, linearisation and `J v`: the baseline and the detected
     /// instruction sets give the same bits (on a processor without AVX2 both are the
     /// baseline), for every seat count, both spring-law copies and both contact laws, on

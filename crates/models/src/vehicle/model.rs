@@ -14,7 +14,7 @@ use ridechaos_core::integrate::Integrator;
 use ridechaos_core::{Linearized, System};
 
 use super::contact::TyreContact;
-use super::equations::Coefficients;
+use super::equations::{Coefficients, PaperLaws};
 use super::isa::Isa;
 use super::params::{ParamError, Params};
 use super::road::{Road, RoadTable, SineRoad, WheelInputs};
@@ -617,6 +617,8 @@ fn coefficients(
         }
         lanes
     };
+    let suspension_power = corners.map(|c| c.suspension.power);
+    let tyre_power = corners.map(|c| c.tyre.power);
     Coefficients {
         seats: passengers.len(),
         tyre_contact: TyreContact::Bilateral,
@@ -630,13 +632,15 @@ fn coefficients(
         corner_y: corner(&|c| c.y),
         suspension_coefficient: corner(&|c| c.suspension.coefficient),
         suspension_deflection: corner(&|c| c.suspension.static_deflection),
-        suspension_power: corners.map(|c| c.suspension.power),
+        suspension_power,
         damping_rebound: corner(&|c| c.damping_rebound),
         damping_compression: corner(&|c| c.damping_compression),
         tyre_coefficient: corner(&|c| c.tyre.coefficient),
         tyre_deflection: corner(&|c| c.tyre.static_deflection),
-        tyre_power: corners.map(|c| c.tyre.power),
+        tyre_power,
         tyre_damping: corner(&|c| c.tyre_damping),
+        paper_suspensions: suspension_power == PaperLaws::SUSPENSION,
+        paper_tyres: tyre_power == PaperLaws::TYRE,
         inv_unsprung_mass: corner(&|c| 1.0 / c.unsprung_mass),
         inv_m_s: 1.0 / params.m_s,
         inv_i_phi: 1.0 / params.i_phi,

@@ -2,7 +2,7 @@
 //! quadrant-reduced polynomial for the road phase. Both agree with `f64::sin_cos` to a few
 //! ulps (tested), and cost a fraction of two library calls.
 
-use ridechaos_core::lanes::Lane;
+use ridechaos_core::lanes::{Lane, Pack};
 
 use super::model::Scalar;
 
@@ -48,6 +48,20 @@ pub fn sin_cos_lanes<T: Lane>(x: T) -> (T, T) {
         );
     }
     (sin, cos)
+}
+
+/// [`sin_cos_lanes`] of two angles, `((sin a, cos a), (sin b, cos b))`, with its bits. One
+/// vehicle's two angles (one lane each) go into one two-lane pack, which the compiler may
+/// keep in one vector register (it does in the right-hand side at a state: 35 instructions
+/// fewer per evaluation with AVX2); wider lanes take each angle in turn.
+#[inline(always)]
+pub fn sin_cos_two_lanes<T: Lane>(a: T, b: T) -> ((T, T), (T, T)) {
+    if T::LANES == 1 {
+        let (sin, cos) = sin_cos_lanes(Pack([a.lane(0), b.lane(0)]));
+        let split = |k: usize| (T::splat(sin.0[k]), T::splat(cos.0[k]));
+        return (split(0), split(1));
+    }
+    (sin_cos_lanes(a), sin_cos_lanes(b))
 }
 
 /// [`horner`] (Estrin's scheme) for real lanes, in the same order.
@@ -207,6 +221,32 @@ mod tests {
         let (s, c) = sin_cos(Dual64::new(0.2, 1.0));
         assert!((s.eps - 0.2f64.cos()).abs() < 1e-16);
         assert!((c.eps + 0.2f64.sin()).abs() < 1e-16);
+    }
+
+    /// Two angles at once have the bits of each alone, in the series (|x| <= 0.3), past it
+    /// (the library), both mixed, and for one lane as for four.
+    #[test]
+    fn two_angles_at_once_have_the_bits_of_each_alone() {
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        let angles = [
+            -0.7, -0.3, -0.2999, -1e-3, -0.0, 0.0, 2e-9, 0.0123, 0.2999, 0.3, 0.31, 1.3,
+        ];
+        for &a in &angles {
+            for &b in &angles {
+                let (first, second) = sin_cos_two_lanes(a, b);
+                assert_eq!(bits(first), bits(sin_cos_lanes(a)), "first of ({a}, {b})");
+                assert_eq!(bits(second), bits(sin_cos_lanes(b)), "second of ({a}, {b})");
+                let pack = |x: f64| Pack([x, -x, 0.5 * x, x]);
+                let (first, second) = sin_cos_two_lanes(pack(a), pack(b));
+                for (two, one) in [
+                    (first, sin_cos_lanes(pack(a))),
+                    (second, sin_cos_lanes(pack(b))),
+                ] {
+                    assert_eq!(two.0 .0.map(f64::to_bits), one.0 .0.map(f64::to_bits));
+                    assert_eq!(two.1 .0.map(f64::to_bits), one.1 .0.map(f64::to_bits));
+                }
+            }
+        }
     }
 
     #[test]
