@@ -32,21 +32,26 @@ command = [ridechaos, "simulate", "--transient", "0", "--periods", "1000",
 
 
 def best_of_3(run):
-    times = []
-    for _ in range(3):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
+    """The least of three runs of `run`, which returns the time it measured (s)."""
+    return min(run() for _ in range(3))
+
+
+def timed(work):
+    start = time.perf_counter()
+    work()
+    return time.perf_counter() - start
 
 
 def numba_trajectory():
-    fast.integrate_fast(np.zeros(vehicle.NX), params, 1000, 200)
+    return timed(lambda: fast.integrate_fast(np.zeros(vehicle.NX), params, 1000, 200))
 
 
 def command_trajectory():
+    # The previous run's folder goes before the clock starts, as in bench.sh's `best`
+    # (removing its files took 0.5-0.6 ms, 1.5 % of the command).
     shutil.rmtree(folder, ignore_errors=True)
-    subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+    return timed(lambda: subprocess.run(command, stdout=subprocess.DEVNULL,
+                                        stderr=subprocess.DEVNULL, check=True))
 
 
 def library_trajectory():
