@@ -153,10 +153,10 @@ pub(super) struct Coefficients<T> {
     pub tyre_deflection: [T; 4],
     pub tyre_power: [Power; 4],
     pub tyre_damping: [T; 4],
-    /// Whether `suspension_power` and `tyre_power` are the paper's laws
-    /// ([`PaperLaws::SUSPENSION`], [`PaperLaws::TYRE`]): flags set with the laws, so that
-    /// each evaluation tests a flag instead of comparing the arrays.
+    /// Whether `suspension_power` is the paper's ([`PaperLaws::SUSPENSION`]), set with the
+    /// laws: each evaluation tests this flag instead of comparing the arrays.
     pub paper_suspensions: bool,
+    /// Whether `tyre_power` is the paper's ([`PaperLaws::TYRE`]), likewise.
     pub paper_tyres: bool,
     pub inv_unsprung_mass: [T; 4],
     pub inv_m_s: T,
