@@ -691,6 +691,9 @@ impl<'a> Panel<'a> {
 /// Lower and upper cell edges from strictly increasing centres (midpoints between
 /// neighbours, half a spacing beyond the ends; a single cell is one unit wide).
 pub(crate) fn cell_edges(c: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    // Half-values throughout, and outer edges held to the finite floats: centres near
+    // `f64::MAX` give finite edges.
+    let finite = |v: f64| v.clamp(-f64::MAX, f64::MAX);
     let n = c.len();
     if n == 1 {
         let half = if c[0].abs() > 0.0 {
@@ -698,19 +701,19 @@ pub(crate) fn cell_edges(c: &[f64]) -> (Vec<f64>, Vec<f64>) {
         } else {
             0.5
         };
-        return (vec![c[0] - half], vec![c[0] + half]);
+        return (vec![finite(c[0] - half)], vec![finite(c[0] + half)]);
     }
-    let mid: Vec<f64> = c.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let mid: Vec<f64> = c.windows(2).map(|w| 0.5 * w[0] + 0.5 * w[1]).collect();
     let mut lo = Vec::with_capacity(n);
     let mut hi = Vec::with_capacity(n);
     for i in 0..n {
         lo.push(if i == 0 {
-            c[0] - (mid[0] - c[0])
+            finite(c[0] - (mid[0] - c[0]))
         } else {
             mid[i - 1]
         });
         hi.push(if i == n - 1 {
-            c[n - 1] + (c[n - 1] - mid[n - 2])
+            finite(c[n - 1] + (c[n - 1] - mid[n - 2]))
         } else {
             mid[i]
         });
@@ -883,5 +886,26 @@ mod tests {
         assert_relative_eq!(hi[2], 4.0);
         let (lo, hi) = cell_edges(&[0.0]);
         assert!(lo[0] < 0.0 && hi[0] > 0.0);
+    }
+
+    #[test]
+    fn edges_of_cells_near_the_largest_float_are_finite() {
+        let m = f64::MAX;
+        for c in [
+            vec![m],
+            vec![-m],
+            vec![-m, m],
+            vec![1e308, m],
+            vec![-m, 0.0, m],
+        ] {
+            let (lo, hi) = cell_edges(&c);
+            for (i, v) in c.iter().enumerate() {
+                assert!(
+                    lo[i].is_finite() && hi[i].is_finite(),
+                    "{c:?}: {lo:?} {hi:?}"
+                );
+                assert!(lo[i] <= *v && *v <= hi[i], "{c:?}: {lo:?} {hi:?}");
+            }
+        }
     }
 }

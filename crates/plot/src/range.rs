@@ -26,18 +26,33 @@ pub(crate) fn union(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64
 
 /// An axis range around a data extent: `pad` (fraction of the span) added on both sides,
 /// constant or vanishingly thin data widened around its value, no data mapped to `[0, 1]`.
+///
+/// The range is finite and so is its width, whatever the finite extent: it is computed from
+/// half-values (no `lo + hi` or `hi - lo` that overflows near `f64::MAX`), its half-width
+/// is at most `f64::MAX / 2` around the extent's centre and its bounds at most `f64::MAX`
+/// in magnitude (an extent wider than `f64::MAX` is cut to the middle part).
 pub(crate) fn padded(extent: Option<(f64, f64)>, pad: f64) -> (f64, f64) {
     let Some((lo, hi)) = extent else {
         return (0.0, 1.0);
     };
     let scale = lo.abs().max(hi.abs());
-    let span = hi - lo;
-    if span <= 1e-9 * scale || span < 1e-300 {
-        let centre = 0.5 * (lo + hi);
-        let half = if scale > 1e-300 { 0.05 * scale } else { 1.0 };
-        return (centre - half, centre + half);
-    }
-    (lo - pad * span, hi + pad * span)
+    let centre = 0.5 * lo + 0.5 * hi;
+    let half_span = 0.5 * hi - 0.5 * lo;
+    let half = if 2.0 * half_span <= 1e-9 * scale || half_span < 0.5e-300 {
+        if scale > 1e-300 {
+            0.05 * scale
+        } else {
+            1.0
+        }
+    } else {
+        half_span * (1.0 + 2.0 * pad)
+    };
+    let half = half.min(0.5 * f64::MAX);
+    // `half` is at least 5e-10 of `scale` >= |centre|, so the bounds differ.
+    (
+        (centre - half).max(-f64::MAX),
+        (centre + half).min(f64::MAX),
+    )
 }
 
 /// Checks a caller-fixed range (finite, non-empty; reversed order is accepted and sorted).
@@ -160,6 +175,38 @@ mod tests {
         let (lo, hi) = padded(Some((1e-7, 2e-7)), 0.0);
         assert_relative_eq!(lo, 1e-7);
         assert_relative_eq!(hi, 2e-7);
+    }
+
+    #[test]
+    fn extreme_extents_give_finite_ranges_of_finite_width() {
+        let m = f64::MAX;
+        for e in [
+            (1.7e308, 1.7e308),
+            (m, m),
+            (-m, -m),
+            (-m, m),
+            (-1e308, 1e308),
+            (1e308, m),
+            (5e-324, 5e-324),
+            (-5e-324, 5e-324),
+        ] {
+            for pad in [0.0, 0.05] {
+                let (lo, hi) = padded(Some(e), pad);
+                assert!(lo.is_finite() && hi.is_finite(), "{e:?}: ({lo}, {hi})");
+                assert!(lo < hi && (hi - lo).is_finite(), "{e:?}: ({lo}, {hi})");
+                let centre = 0.5 * e.0 + 0.5 * e.1;
+                assert!(lo <= centre && centre <= hi, "{e:?}: ({lo}, {hi})");
+            }
+        }
+        // Extents that fit keep all their data.
+        for e in [(1.7e308, 1.7e308), (m, m), (1e308, m), (-4e307, 4e307)] {
+            let (lo, hi) = padded(Some(e), 0.05);
+            assert!(lo <= e.0 && e.1 <= hi, "{e:?}: ({lo}, {hi})");
+        }
+        // Ordinary extents are padded as before: 5 % of the span on each side.
+        let (lo, hi) = padded(Some((-1.0, 3.0)), 0.05);
+        assert_relative_eq!(lo, -1.2);
+        assert_relative_eq!(hi, 3.2);
     }
 
     #[test]

@@ -314,6 +314,38 @@ fn robust_ranges_constant_and_non_finite_data() {
 }
 
 #[test]
+fn data_near_the_largest_float_is_drawn() {
+    // A sweep of a single parameter value near f64::MAX, and one across the whole range:
+    // the axis ranges computed from them must stay finite (their sums overflowed once).
+    let m = f64::MAX;
+    for x in [vec![1.7e308; 3], vec![-m, 0.0, m], vec![m; 3]] {
+        let y = [0.1, 0.2, 0.3];
+        let panel = [DensityPanel {
+            y_label: "z_s (m)",
+            x: &x,
+            y: &y,
+        }];
+        both("bx", "Extreme sweep", (W, H), |s| {
+            bifurcation(s, &panel, 1, Colormap::Grey)
+        });
+        both("px", "Extreme section", (W, H), |s| poincare_map(s, &x, &x));
+    }
+    for x in [vec![1e308, 1.5e308, m], vec![-m, 0.0, m]] {
+        let cells = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
+        let map = Heatmap {
+            x: &x,
+            y: &x,
+            values: HeatmapValues::Continuous {
+                cells: &cells,
+                label: "λ (1/s)",
+                colormap: Colormap::Viridis,
+            },
+        };
+        both("hx", "Extreme map", (W, H), |s| heatmap(s, &map));
+    }
+}
+
+#[test]
 fn errors() {
     let dir = tempfile::tempdir().unwrap();
     let t = [0.0, 1.0];
