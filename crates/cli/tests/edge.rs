@@ -287,6 +287,85 @@ fn tolerances_outside_what_floats_can_honour_are_refused() {
 }
 
 #[test]
+fn a_forcing_period_that_overflows_is_refused() {
+    // 5e-324 Hz is positive but its period 1/f is infinite: every command refused it
+    // (spectrum and classify once panicked on the empty series it gave).
+    for command in ["simulate", "spectrum", "classify", "modes"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut args = vec![command, "--set", "freq=5e-324"];
+        args.extend_from_slice(&SHORT);
+        let stderr = assert_refused(&run_in(tmp.path(), &args), &["`freq`", "period"]);
+        assert!(stderr.contains("4.9407e-324"), "{command}: {stderr}");
+        assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_in(
+        tmp.path(),
+        &["classify", "--system", "duffing", "--set", "omega=5e-324"],
+    );
+    assert_refused(&out, &["omega = 4.9407e-324", "finite period"]);
+    // The least frequency with a finite period runs (and diverges at once, or stays put).
+    let out = run_in(
+        tmp.path(),
+        &[
+            "simulate",
+            "--set",
+            "freq=5.6e-309",
+            "--no-figure",
+            "--out",
+            "slow",
+        ],
+    );
+    assert_ne!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn an_autocorrelation_of_a_coordinate_at_rest_is_refused() {
+    // With no road input the vehicle stays at its static equilibrium; the series is
+    // round-off of 1e-17 m, whose autocorrelation says nothing.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_in(
+        tmp.path(),
+        &[
+            "autocorr",
+            "--set",
+            "amp=0",
+            "--transient",
+            "1",
+            "--periods",
+            "40",
+        ],
+    );
+    assert_refused(&out, &["z_s", "at rest", "amp > 0"]);
+    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+    // A small motion, far above the round-off, still gets its autocorrelation.
+    let out = run_in(
+        tmp.path(),
+        &[
+            "autocorr",
+            "--set",
+            "amp=1e-6",
+            "--transient",
+            "1",
+            "--periods",
+            "40",
+            "--out",
+            "small",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
 fn a_plane_never_crossed_is_refused_and_a_failed_run_leaves_no_out_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run_in(

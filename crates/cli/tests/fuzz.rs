@@ -1,8 +1,8 @@
 //! Fuzzing of the configuration file and the command line: random TOML documents (built
 //! from fragments of valid ones, mixed with garbage) and random argument lists (options of
 //! the commands with valid, extreme and malformed values) must never make `ridechaos` panic,
-//! abort or die by a signal: each run succeeds, reports a divergence, or is refused with a
-//! message.
+//! abort or die by a signal: each run succeeds, reports a divergence (exit 1), or is refused
+//! with a message (exit 2).
 //!
 //! Ignored by default (thousands of runs); run it with
 //! `cargo test --release -p ridechaos-cli --test fuzz -- --ignored` and set
@@ -39,8 +39,13 @@ fn survives(args: &[String], config: Option<&str>) -> Result<(), TestCaseError> 
     );
     match out.status.code() {
         Some(0) | Some(2) => Ok(()),
+        // Exit 1 here is a simulation that diverged: never an input that should have been
+        // refused (exit 2), nor a figure or analysis that failed on values the run accepted.
         Some(1) => {
-            prop_assert!(stderr.contains("error"), "{args:?} {config:?}: {stderr}");
+            prop_assert!(
+                stderr.contains("error") && stderr.contains("diverged"),
+                "{args:?} {config:?}: exit 1 without a divergence: {stderr}"
+            );
             Ok(())
         }
         // Killed by the timeout: still running, which is allowed.

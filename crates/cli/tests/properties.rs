@@ -120,6 +120,40 @@ proptest! {
         }
     }
 
+    /// The analyses and their figures over extreme parameter values: a value accepted is
+    /// analysed and drawn, or the run is reported as diverged; never a failure of the
+    /// figure or the analysis on what was accepted, nor a partial output.
+    #[test]
+    fn analyses_and_figures_run_or_refuse(
+        command in prop::sample::select(vec!["spectrum", "poincare", "autocorr", "modes"]),
+        set in prop::sample::select(vec![
+            "amp", "freq", "phase_fr", "phase_lr", "k_usf", "n_sf", "c_a", "m_uf",
+        ]),
+        value in real(0.0..2000.0),
+    ) {
+        let tmp = tempfile::tempdir().unwrap();
+        let args: Vec<String> = [
+            command, "--transient", "1", "--periods", "24", "--steps-per-period", "20",
+            "--set", &format!("{set}={value}"), "--out", "run",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let out = ridechaos(tmp.path(), &args);
+        check_outcome(&args, &out)?;
+        let run = tmp.path().join("run");
+        if out.status.success() {
+            let figures = std::fs::read_dir(&run)
+                .unwrap()
+                .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png"))
+                .count();
+            prop_assert!(figures >= 1, "{args:?}: no figure");
+        } else {
+            let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+            prop_assert!(left.is_empty(), "{:?}: a failed run left {:?}", args, left);
+        }
+    }
+
     #[test]
     fn classify_never_gives_a_verdict_from_an_empty_window(
         transient in count(0..3),

@@ -590,11 +590,13 @@ fn system_parameters(system: SystemName, sets: &[String]) -> Result<Vec<(&'stati
         })?;
         slot.1 = value;
     }
-    // A forced system needs a positive forcing frequency for its period to exist.
+    // A forced system needs a positive forcing frequency for its period 2 pi / omega (s)
+    // to exist and be finite.
     if let Some((_, omega)) = params.iter().find(|(n, _)| *n == "omega") {
-        if *omega <= 0.0 {
+        if *omega <= 0.0 || !(std::f64::consts::TAU / omega).is_finite() {
             return Err(bad_input(format!(
-                "omega = {omega}: the forcing frequency of --system {} must be positive (fix it with --set omega=...)",
+                "omega = {}: the forcing frequency of --system {} must be positive, and at least 3.5e-308 rad/s for a finite period 2 pi / omega (fix it with --set omega=...)",
+                ridechaos_core::error::short(*omega),
                 system.as_str()
             )));
         }

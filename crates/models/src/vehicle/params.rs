@@ -4,6 +4,7 @@
 //! Names are the symbols of the model specification in snake case; they are the names used
 //! by `--set NAME=VALUE` and by TOML configuration files.
 
+use ridechaos_core::error::short;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -14,7 +15,7 @@ pub enum ParamError {
     #[error("unknown parameter `{name}` (run `ridechaos params` for the list)")]
     Unknown { name: String },
     /// The value breaks a rule.
-    #[error("parameter `{name}` = {value}: {rule}")]
+    #[error("parameter `{name}` = {}: {rule}", short(*.value))]
     Invalid {
         name: &'static str,
         value: f64,
@@ -136,7 +137,7 @@ const EXPONENTS: &[&str] = &["n_sf", "n_sr", "n_usf", "n_usr"];
 
 impl Params {
     /// Check every rule: all values finite; masses, inertias, stiffnesses, lengths, `g` and
-    /// `freq` positive; dampings, seat offsets and `amp` non-negative; exponents >= 1; seats
+    /// `freq` positive, and `1 / freq` finite (the forcing period, s); dampings, seat offsets and `amp` non-negative; exponents >= 1; seats
     /// inside the wheelbase (`e < a`, `h < b`) and the track (`f < s/2`).
     pub fn validate(&self) -> Result<(), ParamError> {
         for info in Self::INFO {
@@ -161,6 +162,11 @@ impl Params {
         check(POSITIVE, |v| v > 0.0, "must be positive")?;
         check(NON_NEGATIVE, |v| v >= 0.0, "must not be negative")?;
         check(EXPONENTS, |v| v >= 1.0, "exponent must be at least 1")?;
+        check(
+            &["freq"],
+            |v| (1.0 / v).is_finite(),
+            "must be at least 5.6e-309 Hz, for a finite forcing period 1/freq",
+        )?;
         let inside = |name, value: f64, limit: f64, rule| {
             if value < limit {
                 Ok(())
@@ -228,6 +234,21 @@ mod tests {
             ..Params::default()
         };
         assert!(p.validate().unwrap_err().to_string().contains("k_b"));
+        // A positive frequency whose period 1/freq overflows: 5e-324 is the least positive
+        // float, 5.5e-309 lies just under 1 / f64::MAX.
+        for freq in [5e-324, 5.5e-309] {
+            let p = Params {
+                freq,
+                ..Params::default()
+            };
+            let err = p.validate().unwrap_err().to_string();
+            assert!(err.contains("freq") && err.contains("period"), "{err}");
+        }
+        let p = Params {
+            freq: 5.6e-309,
+            ..Params::default()
+        };
+        p.validate().unwrap();
         let p = Params {
             n_sf: 0.5,
             ..Params::default()
