@@ -325,44 +325,40 @@ fn a_forcing_period_that_overflows_is_refused() {
 }
 
 #[test]
-fn an_autocorrelation_of_a_coordinate_at_rest_is_refused() {
+fn an_autocorrelation_or_spectrum_of_a_coordinate_at_rest_is_refused() {
     // With no road input the vehicle stays at its static equilibrium; the series is
-    // round-off of 1e-17 m, whose autocorrelation says nothing.
-    let tmp = tempfile::tempdir().unwrap();
-    let out = run_in(
-        tmp.path(),
-        &[
-            "autocorr",
+    // round-off of 1e-17 m, whose autocorrelation and spectrum (broadband: all noise) say
+    // nothing.
+    for command in ["autocorr", "spectrum"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let rest = [
+            command,
             "--set",
             "amp=0",
             "--transient",
             "1",
             "--periods",
             "40",
-        ],
-    );
-    assert_refused(&out, &["z_s", "at rest", "amp > 0"]);
-    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
-    // A small motion, far above the round-off, still gets its autocorrelation.
-    let out = run_in(
-        tmp.path(),
-        &[
-            "autocorr",
+        ];
+        assert_refused(&run_in(tmp.path(), &rest), &["z_s", "at rest", "amp > 0"]);
+        assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+        // A small motion, far above the round-off, is still analysed.
+        let small = [
+            command,
             "--set",
             "amp=1e-6",
             "--transient",
             "1",
             "--periods",
             "40",
-            "--out",
-            "small",
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        ];
+        let out = run_in(tmp.path(), &small);
+        assert!(
+            out.status.success(),
+            "{command}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
 }
 
 #[test]

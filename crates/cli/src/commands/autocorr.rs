@@ -3,8 +3,6 @@
 use anyhow::Result;
 use clap::Args;
 use ridechaos_core::analysis::autocorr::autocorrelation;
-use ridechaos_core::analysis::classify::ClassifySettings;
-use ridechaos_core::error::short;
 use ridechaos_core::Linearized;
 use ridechaos_plot::{autocorrelation as autocorrelation_figure, Curve, FigureSpec};
 use serde_json::json;
@@ -94,19 +92,7 @@ impl Analysis for Autocorr<'_> {
         let trajectory = trajectory?;
         let series: Vec<f64> = trajectory.states.iter().map(|y| y[coord]).collect();
         let name = &model.names[coord];
-        // At rest (within classify's equilibrium tolerance), the series is round-off about
-        // one value (a road amplitude of 0, a forcing too fast to move anything): its
-        // autocorrelation would be that of the round-off, or undefined. The input is what
-        // to change.
-        let range = series.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v))
-            - series.iter().fold(f64::INFINITY, |m, &v| m.min(v));
-        let rest = ClassifySettings::default().equilibrium_tol;
-        if range <= rest {
-            return Err(bad_input(format!(
-                "autocorrelation of {name}: {name} stays within {} of one value over the kept window (at rest, as classify counts it), so its autocorrelation is undefined; choose a --coord that moves, or a forcing that moves it (such as amp > 0)",
-                short(rest)
-            )));
-        }
+        super::refuse_at_rest("autocorrelation", name, &series)?;
         let acf = autocorrelation(&series, dt, max_lag)
             .map_err(|e| anyhow::anyhow!("autocorrelation of {name}: {e}"))?;
         let header = vec!["lag_s".to_string(), "r".to_string()];

@@ -113,6 +113,26 @@ pub fn open_sweep(
     }
 }
 
+/// Refuses the `analysis` of coordinate `name` when its kept `series` stays within
+/// classify's equilibrium tolerance of one value (at rest, as at a road amplitude of 0): its
+/// autocorrelation or spectrum would be that of round-off (a broadband spectrum, an
+/// autocorrelation of noise) or undefined. The input is what to change, so it is bad input.
+pub fn refuse_at_rest(analysis: &str, name: &str, series: &[f64]) -> Result<()> {
+    let (low, high) = series
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    let rest = ridechaos_core::analysis::classify::ClassifySettings::default().equilibrium_tol;
+    if high - low <= rest {
+        return Err(ridechaos::bad_input(format!(
+            "{analysis} of {name}: {name} stays within {} of one value over the kept window (at rest, as classify counts it), so its {analysis} would be that of round-off; choose a --coord that moves, or a forcing that moves it (such as amp > 0)",
+            ridechaos_core::error::short(rest)
+        )));
+    }
+    Ok(())
+}
+
 fn print_already_finished(out: &std::path::Path, json: bool) {
     if json {
         print_json(&serde_json::json!({

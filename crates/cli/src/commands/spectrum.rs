@@ -110,6 +110,7 @@ impl Analysis for Spectrum<'_> {
             .iter()
             .map(|y| y[coord])
             .collect();
+        super::refuse_at_rest("spectrum", &model.names[coord], &series)?;
         let dt = trajectory.period / spp as f64;
         let spectrum = match args.method {
             Method::Periodogram => periodogram(&series, dt, &PeriodogramParams::default())?,
