@@ -137,8 +137,9 @@ const EXPONENTS: &[&str] = &["n_sf", "n_sr", "n_usf", "n_usr"];
 
 impl Params {
     /// Check every rule: all values finite; masses, inertias, stiffnesses, lengths, `g` and
-    /// `freq` positive, and `1 / freq` finite (the forcing period, s); dampings, seat offsets and `amp` non-negative; exponents >= 1; seats
-    /// inside the wheelbase (`e < a`, `h < b`) and the track (`f < s/2`).
+    /// `freq` positive, and `1 / freq` (the forcing period, s) finite; dampings, seat
+    /// offsets and `amp` non-negative; exponents >= 1; seats inside the wheelbase (`e < a`,
+    /// `h < b`) and the track (`f < s/2`).
     pub fn validate(&self) -> Result<(), ParamError> {
         for info in Self::INFO {
             let value = self.get(info.name).expect("listed parameter");
