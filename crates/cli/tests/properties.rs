@@ -40,6 +40,19 @@ fn check_outcome(args: &[String], out: &Output) -> Result<(), TestCaseError> {
     }
 }
 
+/// Owned copies of `args`.
+fn strings(args: &[&str]) -> Vec<String> {
+    args.iter().map(|s| s.to_string()).collect()
+}
+
+/// After a failed run in `dir`: nothing is left there, neither the output folder nor a
+/// staging folder.
+fn nothing_left(dir: &Path, args: &[String]) -> Result<(), TestCaseError> {
+    let left: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
+    prop_assert!(left.is_empty(), "{:?}: a failed run left {:?}", args, left);
+    Ok(())
+}
+
 /// A count: small ones that run, and extremes that must be refused.
 fn count(small: std::ops::Range<u64>) -> impl Strategy<Value = String> {
     prop_oneof![
@@ -96,15 +109,12 @@ proptest! {
         seats in prop::sample::select(vec!["b,a,c,d", "none", "b", "", "b,b", "e", "all"]),
     ) {
         let tmp = tempfile::tempdir().unwrap();
-        let args: Vec<String> = [
+        let args: Vec<String> = strings(&[
             "simulate", "--transient", &transient, "--periods", &periods,
             "--steps-per-period", &steps, "--samples-per-period", &samples,
             "--set", &format!("{set}={value}"), "--seats", seats, "--no-figure",
             "--out", "run",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        ]);
         let out = ridechaos(tmp.path(), &args);
         check_outcome(&args, &out)?;
         let run = tmp.path().join("run");
@@ -114,9 +124,7 @@ proptest! {
             let npy = ridechaos_io::read_npy(run.join("timeseries.npy")).unwrap();
             prop_assert_eq!(npy.rows, csv.lines().count() - 1);
         } else {
-            prop_assert!(!run.exists(), "{:?}: a failed run left its folder", args);
-            let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
-            prop_assert!(left.is_empty(), "{:?}: a failed run left {:?}", args, left);
+            nothing_left(tmp.path(), &args)?;
         }
     }
 
@@ -132,13 +140,10 @@ proptest! {
         value in real(0.0..2000.0),
     ) {
         let tmp = tempfile::tempdir().unwrap();
-        let args: Vec<String> = [
+        let args: Vec<String> = strings(&[
             command, "--transient", "1", "--periods", "24", "--steps-per-period", "20",
             "--set", &format!("{set}={value}"), "--out", "run",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        ]);
         let out = ridechaos(tmp.path(), &args);
         check_outcome(&args, &out)?;
         let run = tmp.path().join("run");
@@ -149,8 +154,7 @@ proptest! {
                 .count();
             prop_assert!(figures >= 1, "{args:?}: no figure");
         } else {
-            let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
-            prop_assert!(left.is_empty(), "{:?}: a failed run left {:?}", args, left);
+            nothing_left(tmp.path(), &args)?;
         }
     }
 
@@ -163,13 +167,10 @@ proptest! {
         system in prop::sample::select(vec!["vehicle", "duffing", "forced-linear", "lorenz"]),
     ) {
         let tmp = tempfile::tempdir().unwrap();
-        let mut args: Vec<String> = [
+        let mut args: Vec<String> = strings(&[
             "classify", "--system", system, "--transient", &transient, "--periods", &periods,
             "--steps-per-period", &steps, "--json",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        ]);
         if no_lyapunov {
             args.push("--no-lyapunov".into());
         }
@@ -198,14 +199,11 @@ proptest! {
         max_step in prop::option::of(real(0.0..0.01)),
     ) {
         let tmp = tempfile::tempdir().unwrap();
-        let mut args: Vec<String> = [
+        let mut args: Vec<String> = strings(&[
             "bifurcation", "--coord", "z_s", "--param", "phase_fr", "--from", &from, "--to", &to,
             "--step", &step, "--transient", "1", "--periods", &periods, "--steps-per-period",
             "20", "--out", "run", "--json",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        ]);
         if let Some(h) = &max_step {
             args.extend(["--max-step".to_string(), h.clone()]);
         }
