@@ -325,6 +325,34 @@ fn a_forcing_period_that_overflows_is_refused() {
 }
 
 #[test]
+fn a_continuation_range_too_wide_for_its_step_is_refused() {
+    // 1e308 deg in steps of 0.5 deg overflows; it once panicked on a NaN parameter.
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "continuation",
+        "--param",
+        "phase_fr",
+        "--from",
+        "1e308",
+        "--to",
+        "1",
+        "--step",
+        "0.5",
+        "--transient",
+        "5",
+    ];
+    assert_refused(
+        &run_in(tmp.path(), &args),
+        &[
+            "--from, --to and --step",
+            "1.0000e308",
+            "too wide for its step",
+        ],
+    );
+    assert!(listing(tmp.path()).is_empty(), "{:?}", listing(tmp.path()));
+}
+
+#[test]
 fn an_autocorrelation_or_spectrum_of_a_coordinate_at_rest_is_refused() {
     // With no road input the vehicle stays at its static equilibrium; the series is
     // round-off of 1e-17 m, whose autocorrelation and spectrum (broadband: all noise) say

@@ -264,6 +264,27 @@ fn a_range_of_zero_length_is_refused() {
 }
 
 #[test]
+fn a_range_too_wide_for_its_step_is_refused() {
+    // The parameter is held in units of the step: 1e308 / 0.5 overflows, and so does
+    // 1e308 - (-1e308). Both once gave a NaN parameter deep in the continuation.
+    let settings = ContinuationSettings {
+        step: 0.5,
+        ..ContinuationSettings::default()
+    };
+    for (from, to) in [(1e308, 1.0), (1.0, -1e308), (-1e308, 1e308)] {
+        let r = continue_orbits(&Duffing::hardening, [0.0, 0.0], 1, from, to, &settings);
+        let Err(e @ ContinuationError::BadRange { .. }) = r else {
+            panic!("[{from}, {to}]: {r:?}");
+        };
+        let message = e.to_string();
+        assert!(
+            message.contains("1.0000e308") && message.len() < 300,
+            "{message}"
+        );
+    }
+}
+
+#[test]
 fn continuation_runs_down_as_well_as_up() {
     let settings = ContinuationSettings {
         step: 0.02,

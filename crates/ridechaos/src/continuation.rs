@@ -118,6 +118,9 @@ pub fn vehicle_branches(
                 family.name
             )))
         }
+        Err(e @ ContinuationError::BadRange { .. }) => {
+            return Err(bad_input(format!("--from, --to and --step: {e}")))
+        }
         Err(e) => return Err(bad_input(e.to_string())),
     };
     let mut all = vec![primary];

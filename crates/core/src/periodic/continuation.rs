@@ -85,8 +85,15 @@ pub enum ContinuationError {
         /// Why Newton stopped.
         failure: Failure,
     },
-    /// The parameter range or step is empty, not finite or not positive.
-    #[error("the parameter range [{from}, {to}] with step {step} is empty or not finite")]
+    /// The parameter range or step is empty, not finite or not positive, or the range is
+    /// too wide for the step (the continuation measures the parameter in steps: `from /
+    /// step`, `to / step` and `(to - from) / step` must be finite).
+    #[error(
+        "the parameter range [{}, {}] with step {} is empty, not finite, or too wide for its step (from, to and to - from, divided by the step, must be finite numbers)",
+        crate::error::short(*.from),
+        crate::error::short(*.to),
+        crate::error::short(*.step)
+    )]
     BadRange {
         /// First parameter value.
         from: f64,
@@ -540,9 +547,12 @@ where
         to,
         step: settings.step,
     };
+    // The arclength coordinates hold the parameter in units of the step.
+    let in_steps = |p: f64| (p / settings.step).is_finite();
     if !(from.is_finite() && to.is_finite() && settings.step.is_finite())
         || settings.step <= 0.0
         || (to - from).abs() <= 0.0
+        || !(in_steps(from) && in_steps(to) && in_steps(to - from))
     {
         return Err(bad_range);
     }
