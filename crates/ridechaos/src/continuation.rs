@@ -121,7 +121,6 @@ pub fn vehicle_branches(
         Err(e @ ContinuationError::BadRange { .. }) => {
             return Err(bad_input(format!("--from, --to and --step: {e}")))
         }
-        Err(e) => return Err(bad_input(e.to_string())),
     };
     let mut all = vec![primary];
     if switch {
