@@ -205,7 +205,9 @@ impl RandomProfile {
         if let Some(table) = &self.table {
             let position = x / table.dx;
             let k = position.floor();
-            if k >= 0.0 && (k as usize) + 1 < table.nodes.len() {
+            // Compared as floats: `k as usize` saturates for a huge `x`, and the `+ 1`
+            // after it would wrap.
+            if k >= 0.0 && k + 1.0 < table.nodes.len() as f64 {
                 let k = k as usize;
                 let u = position - k as f64;
                 let (a, b) = (&table.nodes[k], &table.nodes[k + 1]);
@@ -287,6 +289,18 @@ mod tests {
                 assert!((t[i] - d[i]).abs() < 1e-6 * rms, "height at {x}");
                 assert!((t[2 + i] - d[2 + i]).abs() < 1e-4 * rms, "slope at {x}");
             }
+        }
+    }
+
+    #[test]
+    fn distances_past_the_table_are_summed_directly() {
+        // Past the tabulated 200 m (and its two extra nodes), up to where `k as usize` saturates (1e30 m at 20 m/s
+        // for 5e28 s, or at 1e30 m/s, as `--speed 1e30` once gave), heights come from the
+        // sum itself: the same bits as `direct`, never an index past the table.
+        let p = RandomProfile::new(RandomProfileSpec::class('C', 3, 0.0).unwrap(), 200.0);
+        for x in [250.0, 1e6, 1e19, 1e30, 1e300] {
+            let (t, d) = (p.raw(x), p.direct(x));
+            assert_eq!(t.map(f64::to_bits), d.map(f64::to_bits), "at {x} m");
         }
     }
 }
