@@ -271,6 +271,22 @@ fn unbounded_work_is_refused_with_its_estimate_unless_yes() {
             ],
             vec!["integration steps", "--yes"],
         ),
+        (
+            // The brute-force diagram under the branches: 1e6 values of 500 periods.
+            vec![
+                "continuation",
+                "--param",
+                "phase_fr",
+                "--from",
+                "30",
+                "--to",
+                "1e6",
+                "--step",
+                "1",
+                "--with-sweep",
+            ],
+            vec!["--with-sweep over", "integration steps", "--yes"],
+        ),
     ];
     for (args, needles) in cases {
         assert_refused(&run_in(tmp.path(), &args), &needles);

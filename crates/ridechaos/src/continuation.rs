@@ -19,6 +19,7 @@ use ridechaos_plot::{branches, Curve, FigureSpec};
 use serde_json::{json, Value};
 
 use crate::bad_input;
+use crate::limits::Work;
 use crate::output::{Figure, Output};
 use crate::setup::SimOptions;
 use crate::sweep::{check_param, param_label};
@@ -234,6 +235,25 @@ impl Analysis for Continue<'_> {
             lo: args.from.min(args.to),
             hi: args.from.max(args.to),
         };
+        if args.with_sweep {
+            // The brute-force diagram simulates every value of the range in steps of
+            // `step`: its work is known before any of it is done.
+            let values = ((args.to - args.from).abs() / step).round() + 1.0;
+            let each = model.setup.work(model.period(), 0, 0);
+            let work = Work {
+                steps: values * each.steps,
+                ..Work::default()
+            };
+            work.check(
+                model.setup.yes,
+                &format!(
+                    "--with-sweep over {} values of {}, each {}",
+                    crate::limits::num(values),
+                    args.param,
+                    model.setup.describe_work()
+                ),
+            )?;
+        }
         let output = match &self.sim.out {
             Some(dir) => {
                 family.check_range()?;
