@@ -284,6 +284,8 @@ fn unbounded_work_is_refused_with_its_estimate_unless_yes() {
                 "--step",
                 "1",
                 "--with-sweep",
+                "--out",
+                "wide",
             ],
             vec!["--with-sweep over", "integration steps", "--yes"],
         ),

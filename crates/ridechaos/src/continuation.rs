@@ -235,9 +235,11 @@ impl Analysis for Continue<'_> {
             lo: args.from.min(args.to),
             hi: args.from.max(args.to),
         };
-        if args.with_sweep {
-            // The brute-force diagram simulates every value of the range in steps of
-            // `step`: its work is known before any of it is done.
+        // The brute-force diagram under the branches is drawn only with the figure, in an
+        // output folder. It simulates every value of the range in steps of `step`: its work
+        // is known before any of it is done.
+        let draws_sweep = args.with_sweep && self.sim.out.is_some() && args.figure.0.is_some();
+        if draws_sweep {
             let values = ((args.to - args.from).abs() / step).round() + 1.0;
             let each = model.setup.work(model.period(), 0, 0);
             let work = Work {
@@ -281,7 +283,7 @@ impl Analysis for Continue<'_> {
             write_branches(&output, &all, &model.names)?;
             let mut figure = None;
             if let Some(fig) = args.figure.path(&output, "continuation")? {
-                let background = if args.with_sweep {
+                let background = if draws_sweep {
                     Some(brute_force(
                         &family,
                         args,

@@ -294,9 +294,9 @@ mod tests {
 
     #[test]
     fn distances_past_the_table_are_summed_directly() {
-        // Past the tabulated 200 m (and its two extra nodes), up to where `k as usize` saturates (1e30 m at 20 m/s
-        // for 5e28 s, or at 1e30 m/s, as `--speed 1e30` once gave), heights come from the
-        // sum itself: the same bits as `direct`, never an index past the table.
+        // Past the tabulated 200 m (and its two extra nodes), up to where `k as usize`
+        // saturates (1e30 m, as `--speed 1e30` once gave), heights come from the sum
+        // itself: the same bits as `direct`, never an index past the table.
         let p = RandomProfile::new(RandomProfileSpec::class('C', 3, 0.0).unwrap(), 200.0);
         for x in [250.0, 1e6, 1e19, 1e30, 1e300] {
             let (t, d) = (p.raw(x), p.direct(x));
