@@ -92,7 +92,11 @@ impl Analysis for Autocorr<'_> {
         let trajectory = trajectory?;
         let series: Vec<f64> = trajectory.states.iter().map(|y| y[coord]).collect();
         let name = &model.names[coord];
-        super::refuse_at_rest("autocorrelation", name, &series)?;
+        super::refuse_at_rest(
+            "autocorrelation",
+            name,
+            trajectory.max_state[coord] - trajectory.min_state[coord],
+        )?;
         let acf = autocorrelation(&series, dt, max_lag)
             .map_err(|e| anyhow::anyhow!("autocorrelation of {name}: {e}"))?;
         let header = vec!["lag_s".to_string(), "r".to_string()];

@@ -113,18 +113,14 @@ pub fn open_sweep(
     }
 }
 
-/// Refuses the `analysis` of coordinate `name` when its kept `series` stays within
-/// classify's equilibrium tolerance of one value (at rest, as at a road amplitude of 0): its
-/// autocorrelation or spectrum would be that of round-off (a broadband spectrum, an
+/// Refuses the `analysis` of coordinate `name` when its `range` over the kept window (at
+/// every integration step: the trajectory's `max_state - min_state`, as classify measures
+/// it) is within classify's equilibrium tolerance (at rest, as at a road amplitude of 0):
+/// its autocorrelation or spectrum would be that of round-off (a broadband spectrum, an
 /// autocorrelation of noise) or undefined. The input is what to change, so it is bad input.
-pub fn refuse_at_rest(analysis: &str, name: &str, series: &[f64]) -> Result<()> {
-    let (low, high) = series
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
+pub fn refuse_at_rest(analysis: &str, name: &str, range: f64) -> Result<()> {
     let rest = ridechaos_core::analysis::classify::ClassifySettings::default().equilibrium_tol;
-    if high - low <= rest {
+    if range <= rest {
         return Err(ridechaos::bad_input(format!(
             "{analysis} of {name}: {name} stays within {} of one value over the kept window (at rest, as classify counts it), so its {analysis} would be that of round-off; choose a --coord that moves, or a forcing that moves it (such as amp > 0)",
             ridechaos_core::error::short(rest)

@@ -110,7 +110,11 @@ impl Analysis for Spectrum<'_> {
             .iter()
             .map(|y| y[coord])
             .collect();
-        super::refuse_at_rest("spectrum", &model.names[coord], &series)?;
+        super::refuse_at_rest(
+            "spectrum",
+            &model.names[coord],
+            trajectory.max_state[coord] - trajectory.min_state[coord],
+        )?;
         let dt = trajectory.period / spp as f64;
         let spectrum = match args.method {
             Method::Periodogram => periodogram(&series, dt, &PeriodogramParams::default())?,
