@@ -5,6 +5,14 @@ use crate::error::IntegrationError;
 use crate::state::State;
 use crate::system::System;
 
+/// A state that starts on a cache line (64 bytes), wherever its stepper lies. Under AVX-512
+/// the vehicle's 1000-period trajectory from the command line took 9 % longer at six of the
+/// eight 8-byte offsets of its stepper within a line than at the other two; which one a build
+/// got followed unrelated code. Aligned, every build gets a fast one (and the same bits).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Line<X>(X);
+
 /// Fixed-step classical Runge-Kutta (order 4).
 ///
 /// Times lie on the grid `t = origin + n h` (computed from the step index, never by
@@ -23,14 +31,14 @@ pub struct Rk4<X: State> {
     t: f64,
     t_prev: f64,
     /// States: `y[current]` at `t`, `y[1 - current]` at `t_prev`.
-    y: [X; 2],
+    y: [Line<X>; 2],
     /// Slopes at the same points; `f[current]` is valid only when `slope_known`.
-    f: [X; 2],
+    f: [Line<X>; 2],
     /// Slopes at the three inner stages, and the state at which the next is evaluated,
     /// kept between steps so that large states (lanes of several copies) are neither
     /// cleared nor copied at every step.
-    stages: [X; 3],
-    probe: X,
+    stages: [Line<X>; 3],
+    probe: Line<X>,
     current: usize,
     slope_known: bool,
     stats: StepStats,
@@ -45,10 +53,10 @@ impl<X: State> Rk4<X> {
             n: 0,
             t: t0,
             t_prev: t0,
-            y: [y0, y0],
-            f: [X::zero(), X::zero()],
-            stages: [X::zero(); 3],
-            probe: y0,
+            y: [Line(y0), Line(y0)],
+            f: [Line(X::zero()), Line(X::zero())],
+            stages: [Line(X::zero()); 3],
+            probe: Line(y0),
             current: 0,
             slope_known: false,
             stats: StepStats::default(),
@@ -61,13 +69,13 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         self.t
     }
     fn y(&self) -> &S::State {
-        &self.y[self.current]
+        &self.y[self.current].0
     }
     fn t_prev(&self) -> f64 {
         self.t_prev
     }
     fn y_prev(&self) -> &S::State {
-        &self.y[1 - self.current]
+        &self.y[1 - self.current].0
     }
     fn step_size(&self) -> f64 {
         self.h
@@ -78,21 +86,21 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
         let t = self.t;
         let (now, next) = (self.current, 1 - self.current);
         if !self.slope_known {
-            self.f[now] = system.rhs(t, &self.y[now]);
+            self.f[now].0 = system.rhs(t, &self.y[now].0);
             self.stats.evaluations += 1;
         }
         let full = t + self.h <= t_limit + 1e-9 * self.h;
         let h = if full { self.h } else { t_limit - t };
-        let (y, k1) = (&self.y[now], &self.f[now]);
-        let [k2, k3, k4] = &mut self.stages;
-        let probe = &mut self.probe;
+        let (y, k1) = (&self.y[now].0, &self.f[now].0);
+        let [Line(k2), Line(k3), Line(k4)] = &mut self.stages;
+        let probe = &mut self.probe.0;
         // Stages `y + a k`, formed by the system (in `probe`, or as its right-hand side reads
         // them).
         system.rhs_at_stage_into(t + 0.5 * h, y, 0.5 * h, k1, probe, k2);
         system.rhs_at_stage_into(t + 0.5 * h, y, 0.5 * h, k2, probe, k3);
         system.rhs_at_stage_into(t + h, y, h, k3, probe, k4);
         let c = h / 6.0;
-        let [y0, y1] = &mut self.y;
+        let [Line(y0), Line(y1)] = &mut self.y;
         let (y, y_new) = if now == 0 { (&*y0, y1) } else { (&*y1, y0) };
         let (y, a, b, c3, d) = (
             y.as_slice(),
@@ -113,9 +121,9 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
             self.n = 0;
             t_limit
         };
-        let [f0, f1] = &mut self.f;
+        let [Line(f0), Line(f1)] = &mut self.f;
         let f_next = if next == 0 { f0 } else { f1 };
-        system.rhs_into(t_new, &self.y[next], f_next);
+        system.rhs_into(t_new, &self.y[next].0, f_next);
         self.stats.evaluations += 4;
         self.stats.accepted += 1;
         self.t_prev = t;
@@ -131,7 +139,7 @@ impl<S: System> Stepper<S> for Rk4<S::State> {
             self.n = 0;
         }
         self.t = t;
-        self.y[self.current] = y;
+        self.y[self.current].0 = y;
         self.slope_known = false;
     }
 
@@ -153,13 +161,32 @@ impl<X: State> DenseOutput<X> for Rk4<X> {
         for ((((o, y0), y1), d0), d1) in out
             .as_mut_slice()
             .iter_mut()
-            .zip(self.y[prev].as_slice())
-            .zip(self.y[now].as_slice())
-            .zip(self.f[prev].as_slice())
-            .zip(self.f[now].as_slice())
+            .zip(self.y[prev].0.as_slice())
+            .zip(self.y[now].0.as_slice())
+            .zip(self.f[prev].0.as_slice())
+            .zip(self.f[now].0.as_slice())
         {
             *o = h00 * y0 + h * h10 * d0 + h01 * y1 + h * h11 * d1;
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_state_and_slope_starts_on_a_cache_line() {
+        let rk4 = Rk4::new(0.0, [1.0f64; 22], 0.01);
+        let lines = [&rk4.y[0], &rk4.y[1], &rk4.f[0], &rk4.f[1], &rk4.probe]
+            .into_iter()
+            .chain(&rk4.stages);
+        for line in lines {
+            assert_eq!(line as *const Line<[f64; 22]> as usize % 64, 0);
+        }
+        // On the heap too.
+        let boxed = Box::new(Rk4::new(0.0, [0.0f64; 3], 0.01));
+        assert_eq!(&boxed.y[1] as *const Line<[f64; 3]> as usize % 64, 0);
     }
 }
