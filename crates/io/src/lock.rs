@@ -74,7 +74,10 @@ impl FolderLock {
             }
             Err(TryLockError::Error(source)) => return Err(write_err(source)),
         }
-        file.set_len(0)
+        // A fresh lock file is left as it is before the id is written: truncating it, even
+        // empty, makes ext4 flush it when it is closed (0.2 ms of every command here).
+        file.metadata()
+            .and_then(|m| if m.len() > 0 { file.set_len(0) } else { Ok(()) })
             .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
             .and_then(|()| file.flush())
             .map_err(write_err)?;
@@ -128,6 +131,16 @@ mod tests {
         );
         drop(lock);
         assert_eq!(FolderLock::probe(tmp.path()).unwrap(), LockState::Free);
+    }
+
+    #[test]
+    fn a_stale_lock_file_is_rewritten_whole() {
+        let tmp = tempfile::tempdir().unwrap();
+        // A longer id and more, left by a run that ended.
+        fs::write(tmp.path().join(LOCK_FILE), "123456789012\nleftover\n").unwrap();
+        let _lock = FolderLock::acquire(tmp.path()).unwrap();
+        let text = fs::read_to_string(tmp.path().join(LOCK_FILE)).unwrap();
+        assert_eq!(text, format!("{}\n", std::process::id()));
     }
 
     #[test]
