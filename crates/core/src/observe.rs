@@ -1,7 +1,7 @@
 //! Observers: what happens to each accepted step (recording, sampling, transient skipping).
 
 use crate::integrate::Step;
-use crate::state::State;
+use crate::state::{Line, State};
 
 /// Whether the integration goes on after an observer has seen a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -337,9 +337,9 @@ impl<X: State> Observer<X> for HyperplaneSection<X> {
 #[derive(Debug, Clone)]
 pub struct Extremes<X> {
     /// Componentwise minimum.
-    pub min: X,
+    min: Line<X>,
     /// Componentwise maximum.
-    pub max: X,
+    max: Line<X>,
     /// Whether any state has been seen.
     pub seen: bool,
 }
@@ -348,8 +348,8 @@ impl<X: State> Extremes<X> {
     /// Nothing seen yet.
     pub fn new() -> Self {
         Extremes {
-            min: X::zero(),
-            max: X::zero(),
+            min: Line(X::zero()),
+            max: Line(X::zero()),
             seen: false,
         }
     }
@@ -357,8 +357,8 @@ impl<X: State> Extremes<X> {
     #[inline(always)]
     fn include(&mut self, y: &X) {
         if !self.seen {
-            self.min = *y;
-            self.max = *y;
+            self.min.0 = *y;
+            self.max.0 = *y;
             self.seen = true;
             return;
         }
@@ -367,7 +367,7 @@ impl<X: State> Extremes<X> {
         // to a masked store for lane bundles (slow on AMD processors); written into `self`
         // from its fields, one vehicle's 22 slots compiled to scalar code with spills (135
         // instructions more per step with AVX2). Same bits every way.
-        let (old_lo, old_hi, v) = (self.min, self.max, *y);
+        let (old_lo, old_hi, v) = (self.min.0, self.max.0, *y);
         let (mut lo, mut hi) = (X::zero(), X::zero());
         let olds = old_lo.as_slice().iter().zip(old_hi.as_slice());
         let news = lo.as_mut_slice().iter_mut().zip(hi.as_mut_slice());
@@ -377,7 +377,14 @@ impl<X: State> Extremes<X> {
             *new_lo = if v < lo { v } else { lo };
             *new_hi = if v > hi { v } else { hi };
         }
-        (self.min, self.max) = (lo, hi);
+        (self.min.0, self.max.0) = (lo, hi);
+    }
+}
+
+impl<X: Copy> Extremes<X> {
+    /// Componentwise minimum and maximum (zero when nothing has been seen).
+    pub fn range(&self) -> (X, X) {
+        (self.min.0, self.max.0)
     }
 }
 
@@ -438,7 +445,16 @@ mod tests {
             assert_eq!(extremes.on_step(&step), Control::Continue);
         }
         assert!(extremes.seen);
-        assert_eq!(bits(extremes.min), bits([-1.0, -5.0, 0.25]));
-        assert_eq!(bits(extremes.max), bits([3.0, 4.0, 1.0]));
+        let (min, max) = extremes.range();
+        assert_eq!(bits(min), bits([-1.0, -5.0, 0.25]));
+        assert_eq!(bits(max), bits([3.0, 4.0, 1.0]));
+    }
+
+    #[test]
+    fn the_extremes_start_on_cache_lines() {
+        let extremes = Extremes::<[f64; 22]>::new();
+        for line in [&extremes.min, &extremes.max] {
+            assert_eq!(line as *const Line<[f64; 22]> as usize % 64, 0);
+        }
     }
 }

@@ -236,7 +236,7 @@ fn run<S: System, O: Observer<S::State>>(
     let mut extremes = plan.kept_steps(period, Extremes::new());
     let mut observers = ((series, &mut section), &mut extremes);
     integrate(system, &mut stepper, plan.t_end, &mut observers)?;
-    let Extremes { min, max, .. } = extremes.inner;
+    let (min, max) = extremes.inner.range();
     // The nominal end unless an observer stopped the integration early.
     let t = Stepper::<S>::t(&stepper);
     let t_end = if t >= plan.t_end - 1e-9 * period {

@@ -62,6 +62,16 @@ impl<const N: usize> State for [f64; N] {
     }
 }
 
+/// A state that starts on a cache line (64 bytes), wherever its holder lies: for the states
+/// written at every step (a stepper's states and slopes, the running extremes). Under
+/// AVX-512 the vehicle's 1000-period trajectory from the command line took 9 % longer at
+/// six of the eight 8-byte offsets of its stepper within a line than at the other two, and
+/// 7 % longer at some offsets of the extremes; which ones a build got followed unrelated
+/// code. Aligned, every build gets the fast ones (and the same bits).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+pub(crate) struct Line<X>(pub(crate) X);
+
 /// A base state of dimension `N` with `M - 1` tangent vectors, stored as `M` rows.
 ///
 /// Row 0 is the point on the trajectory, rows `1..M` are tangent (variational) vectors that

@@ -2,16 +2,8 @@
 
 use super::{DenseOutput, StepStats, Stepper};
 use crate::error::IntegrationError;
-use crate::state::State;
+use crate::state::{Line, State};
 use crate::system::System;
-
-/// A state that starts on a cache line (64 bytes), wherever its stepper lies. Under AVX-512
-/// the vehicle's 1000-period trajectory from the command line took 9 % longer at six of the
-/// eight 8-byte offsets of its stepper within a line than at the other two; which one a build
-/// got followed unrelated code. Aligned, every build gets a fast one (and the same bits).
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(64))]
-struct Line<X>(X);
 
 /// Fixed-step classical Runge-Kutta (order 4).
 ///
