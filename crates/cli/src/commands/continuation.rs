@@ -8,6 +8,7 @@ use ridechaos_core::periodic::Branch;
 
 use super::print_json_run;
 use crate::args::{FigureArgs, SimArgs, SystemArgs};
+use crate::progress::Progress;
 
 /// Options of `continuation`.
 ///
@@ -69,7 +70,25 @@ pub fn run(args: &ContinuationArgs) -> Result<()> {
         switch: !args.no_switch,
         figure: args.figure.figure(),
     };
-    let run = ridechaos::continuation::run(&sim, args.system.system, &request)?;
+    // Its length depends on the branch (its steps adapt): a spinner, not a bar.
+    let progress = Progress::spinner(
+        &format!(
+            "following the period-{} orbits in {} from {} to {}{}",
+            args.period,
+            args.param,
+            args.from,
+            args.to,
+            if args.no_switch {
+                ""
+            } else {
+                " and their doublings"
+            }
+        ),
+        sim.json,
+    );
+    let run = ridechaos::continuation::run(&sim, args.system.system, &request);
+    progress.finish();
+    let run = run?;
     if sim.json {
         print_json_run(run.summary, run.elapsed_s, run.out.as_deref());
     } else {
