@@ -191,37 +191,17 @@ fn classify_and_lyapunov_report_the_same_exponent() {
     );
 }
 
-/// What `ridechaos args` writes to a terminal (stdout and stderr together), run under
-/// util-linux's `script`, which gives it a pseudo-terminal (through the target's runner when
-/// cargo has one, as under emulation).
-#[cfg(target_os = "linux")]
-fn on_a_terminal(args: &str) -> String {
-    use assert_cmd::cargo::CommandCargoExt;
-    let bin = std::process::Command::cargo_bin("ridechaos").expect("binary built");
-    let words: Vec<String> = std::iter::once(bin.get_program())
-        .chain(bin.get_args())
-        .map(|w| format!("'{}'", w.to_string_lossy()))
-        .collect();
-    let command = format!("{} {args}", words.join(" "));
-    let out = std::process::Command::new("script")
-        .args(["-qec", &command, "/dev/null"])
-        .output()
-        .expect("`script` (util-linux) runs the command on a pseudo-terminal");
-    assert!(out.status.success(), "{command}: {out:?}");
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 #[cfg(target_os = "linux")]
 #[test]
 fn continuation_shows_a_spinner_on_a_terminal_only() {
     let args = "continuation --param phase_fr --from 30 --to 34 --step 2 --no-figure";
     let message = "following the period-1 orbits in phase_fr from 30 to 34 and their doublings";
-    let shown = on_a_terminal(args);
+    let shown = common::on_a_terminal(args);
     assert!(shown.contains(message), "{shown}");
     assert!(shown.contains("elapsed"), "{shown}");
     assert!(shown.contains("period-1 branch"), "{shown}");
     // Neither with --json on a terminal, nor when stderr is not a terminal.
-    let with_json = on_a_terminal(&format!("{args} --json"));
+    let with_json = common::on_a_terminal(&format!("{args} --json"));
     assert!(!with_json.contains("following"), "{with_json}");
     let piped = common::ridechaos()
         .args(args.split(' '))

@@ -98,3 +98,23 @@ pub fn assert_manifest_lists_every_file(dir: &Path) {
     on_disk.sort();
     assert_eq!(listed, on_disk, "{}", dir.display());
 }
+
+/// What `ridechaos args` writes to a terminal (stdout and stderr together), run under
+/// util-linux's `script`, which gives it a pseudo-terminal (through the target's runner when
+/// cargo has one, as under emulation).
+#[cfg(target_os = "linux")]
+pub fn on_a_terminal(args: &str) -> String {
+    use assert_cmd::cargo::CommandCargoExt;
+    let bin = std::process::Command::cargo_bin("ridechaos").expect("binary built");
+    let words: Vec<String> = std::iter::once(bin.get_program())
+        .chain(bin.get_args())
+        .map(|w| format!("'{}'", w.to_string_lossy()))
+        .collect();
+    let command = format!("{} {args}", words.join(" "));
+    let out = std::process::Command::new("script")
+        .args(["-qec", &command, "/dev/null"])
+        .output()
+        .expect("`script` (util-linux) runs the command on a pseudo-terminal");
+    assert!(out.status.success(), "{command}: {out:?}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
