@@ -194,19 +194,27 @@ fn classify_and_lyapunov_report_the_same_exponent() {
 #[cfg(target_os = "linux")]
 #[test]
 fn continuation_shows_a_spinner_on_a_terminal_only() {
-    let args = "continuation --param phase_fr --from 30 --to 34 --step 2 --no-figure";
+    let args = [
+        "continuation",
+        "--param",
+        "phase_fr",
+        "--from",
+        "30",
+        "--to",
+        "34",
+        "--step",
+        "2",
+        "--no-figure",
+    ];
     let message = "following the period-1 orbits in phase_fr from 30 to 34 and their doublings";
-    let shown = common::on_a_terminal(args);
+    let shown = common::on_a_terminal(&args);
     assert!(shown.contains(message), "{shown}");
     assert!(shown.contains("elapsed"), "{shown}");
     assert!(shown.contains("period-1 branch"), "{shown}");
     // Neither with --json on a terminal, nor when stderr is not a terminal.
-    let with_json = common::on_a_terminal(&format!("{args} --json"));
+    let with_json = common::on_a_terminal(&[&args[..], &["--json"]].concat());
     assert!(!with_json.contains("following"), "{with_json}");
-    let piped = common::ridechaos()
-        .args(args.split(' '))
-        .output()
-        .expect("runs");
+    let piped = common::ridechaos().args(args).output().expect("runs");
     assert!(piped.status.success());
     let stderr = String::from_utf8_lossy(&piped.stderr);
     assert!(

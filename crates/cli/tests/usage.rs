@@ -211,40 +211,65 @@ fn help_states_the_library_defaults() {
 fn progress_shows_on_a_terminal_only() {
     let tmp = tempfile::tempdir().unwrap();
     let out = |name: &str| tmp.path().join(name).display().to_string();
-    let cases = [
+    let (simulated, swept) = (out("s"), out("b"));
+    let cases: [(Vec<&str>, &str); 3] = [
         (
-            format!(
-                "simulate --transient 10 --periods 300 --no-figure --out '{}'",
-                out("s")
-            ),
+            vec![
+                "simulate",
+                "--transient",
+                "10",
+                "--periods",
+                "300",
+                "--no-figure",
+                "--out",
+                &simulated,
+            ],
             "/310 periods",
         ),
         (
-            format!(
-                "bifurcation --param phase_fr --from 0 --to 30 --step 10 --coord z_s \
-                 --no-figure --out '{}'",
-                out("b")
-            ),
+            vec![
+                "bifurcation",
+                "--param",
+                "phase_fr",
+                "--from",
+                "0",
+                "--to",
+                "30",
+                "--step",
+                "10",
+                "--coord",
+                "z_s",
+                "--no-figure",
+                "--out",
+                &swept,
+            ],
             "/4 points",
         ),
         (
-            "classify --transient 10 --periods 300 --no-lyapunov".to_string(),
+            vec![
+                "classify",
+                "--transient",
+                "10",
+                "--periods",
+                "300",
+                "--no-lyapunov",
+            ],
             "classifying: 10 + 300 periods",
         ),
     ];
     for (args, shown) in &cases {
         let terminal = common::on_a_terminal(args);
-        assert!(terminal.contains(shown), "{args}: {terminal}");
-        assert!(terminal.contains("elapsed"), "{args}: {terminal}");
-        let _ = std::fs::remove_dir_all(out("s"));
-        let _ = std::fs::remove_dir_all(out("b"));
-        let words: Vec<String> = args.split(' ').map(|w| w.replace('\'', "")).collect();
-        let piped = ridechaos().args(&words).output().expect("runs");
-        assert!(piped.status.success(), "{args}: {piped:?}");
+        assert!(terminal.contains(shown), "{args:?}: {terminal}");
+        assert!(terminal.contains("elapsed"), "{args:?}: {terminal}");
+        for folder in [&simulated, &swept] {
+            let _ = std::fs::remove_dir_all(folder);
+        }
+        let piped = ridechaos().args(args).output().expect("runs");
+        assert!(piped.status.success(), "{args:?}: {piped:?}");
         let stderr = String::from_utf8_lossy(&piped.stderr);
         assert!(
             !stderr.contains(shown) && !stderr.contains("elapsed"),
-            "{args}: {stderr}"
+            "{args:?}: {stderr}"
         );
     }
 }

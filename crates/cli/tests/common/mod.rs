@@ -99,22 +99,43 @@ pub fn assert_manifest_lists_every_file(dir: &Path) {
     assert_eq!(listed, on_disk, "{}", dir.display());
 }
 
-/// What `ridechaos args` writes to a terminal (stdout and stderr together), run under
-/// util-linux's `script`, which gives it a pseudo-terminal (through the target's runner when
-/// cargo has one, as under emulation).
+/// What `ridechaos args` writes to a terminal: the command runs with its stdout and stderr
+/// on a pseudo-terminal (through cargo's runner when there is one, as under emulation), and
+/// must succeed.
 #[cfg(target_os = "linux")]
-pub fn on_a_terminal(args: &str) -> String {
+pub fn on_a_terminal(args: &[&str]) -> String {
     use assert_cmd::cargo::CommandCargoExt;
-    let bin = std::process::Command::cargo_bin("ridechaos").expect("binary built");
-    let words: Vec<String> = std::iter::once(bin.get_program())
-        .chain(bin.get_args())
-        .map(|w| format!("'{}'", w.to_string_lossy()))
-        .collect();
-    let command = format!("{} {args}", words.join(" "));
-    let out = std::process::Command::new("script")
-        .args(["-qec", &command, "/dev/null"])
-        .output()
-        .expect("`script` (util-linux) runs the command on a pseudo-terminal");
-    assert!(out.status.success(), "{command}: {out:?}");
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    use rustix::pty::{grantpt, openpt, ptsname, unlockpt, OpenptFlags};
+    use std::io::Read;
+    use std::process::Stdio;
+
+    let master = openpt(OpenptFlags::RDWR | OpenptFlags::NOCTTY).expect("a pseudo-terminal");
+    grantpt(&master).expect("grantpt");
+    unlockpt(&master).expect("unlockpt");
+    let name = ptsname(&master, Vec::new()).expect("ptsname");
+    let terminal = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(name.to_str().expect("a UTF-8 path"))
+        .expect("the terminal's other end");
+    let mut command = std::process::Command::cargo_bin("ridechaos").expect("binary built");
+    command
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(terminal.try_clone().expect("a second descriptor"))
+        .stderr(terminal);
+    let mut child = command.spawn().expect("runs");
+    // Only the child holds the terminal now, so reading ends when it exits.
+    drop(command);
+    let mut master = std::fs::File::from(master);
+    let mut shown = Vec::new();
+    let mut buffer = [0u8; 4096];
+    // Linux reports the end of a terminal whose every holder closed it as an error (EIO).
+    while let Ok(n @ 1..) = master.read(&mut buffer) {
+        shown.extend_from_slice(&buffer[..n]);
+    }
+    let status = child.wait().expect("ends");
+    let shown = String::from_utf8_lossy(&shown).into_owned();
+    assert!(status.success(), "{args:?}: {status}: {shown}");
+    shown
 }
