@@ -4,6 +4,7 @@
 use anyhow::Result;
 use clap::Args;
 use ridechaos::continuation::ContinuationRequest;
+use ridechaos_core::error::short;
 use ridechaos_core::periodic::Branch;
 
 use super::print_json_run;
@@ -76,8 +77,8 @@ pub fn run(args: &ContinuationArgs) -> Result<()> {
             "following the period-{} orbits in {} from {} to {}{}",
             args.period,
             args.param,
-            args.from,
-            args.to,
+            short(args.from),
+            short(args.to),
             if args.no_switch {
                 ""
             } else {
