@@ -240,7 +240,7 @@ impl Analysis for Continue<'_> {
         // is known before any of it is done.
         let draws_sweep = args.with_sweep && self.sim.out.is_some() && args.figure.0.is_some();
         if draws_sweep {
-            let values = ((args.to - args.from).abs() / step).round() + 1.0;
+            let values = brute_force_steps(args, step) + 1.0;
             let each = model.setup.work(model.period(), 0, 0);
             let work = Work {
                 steps: values * each.steps,
@@ -391,6 +391,12 @@ fn write_branches(output: &Output, all: &[Branch], names: &[String]) -> Result<(
 }
 
 /// The section values of `coord` after the transient at each grid value, state continued.
+/// Steps of `step` between the ends of the brute-force diagram (one value more than this is
+/// simulated): the count its work estimate and its loop share.
+fn brute_force_steps(args: &ContinuationRequest, step: f64) -> f64 {
+    ((args.to - args.from).abs() / step).round()
+}
+
 fn brute_force(
     family: &Family,
     args: &ContinuationRequest,
@@ -399,7 +405,7 @@ fn brute_force(
     window: &Window,
     coord: usize,
 ) -> Result<(Vec<f64>, Vec<f64>)> {
-    let n = ((args.to - args.from).abs() / step).round() as usize;
+    let n = brute_force_steps(args, step) as usize;
     let sign = (args.to - args.from).signum();
     let mut state = [0.0; 22];
     let (mut xs, mut ys) = (Vec::new(), Vec::new());
