@@ -90,13 +90,9 @@ impl Analysis for Autocorr<'_> {
         let output = Output::begin_for(&args.sim.options(), "autocorr")?;
         let (trajectory, contact) = model.simulate_with_contact(&model.window(spp));
         let trajectory = trajectory?;
-        let series: Vec<f64> = trajectory.states.iter().map(|y| y[coord]).collect();
         let name = &model.names[coord];
-        super::refuse_at_rest(
-            "autocorrelation",
-            name,
-            trajectory.max_state[coord] - trajectory.min_state[coord],
-        )?;
+        super::refuse_at_rest("autocorrelation", name, &trajectory, coord)?;
+        let series: Vec<f64> = trajectory.states.iter().map(|y| y[coord]).collect();
         let acf = autocorrelation(&series, dt, max_lag)
             .map_err(|e| anyhow::anyhow!("autocorrelation of {name}: {e}"))?;
         let header = vec!["lag_s".to_string(), "r".to_string()];

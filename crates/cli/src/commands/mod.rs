@@ -113,12 +113,18 @@ pub fn open_sweep(
     }
 }
 
-/// Refuses the `analysis` of coordinate `name` when its `range` over the kept window (at
-/// every integration step: the trajectory's `max_state - min_state`, as classify measures
-/// it) is within classify's equilibrium tolerance (at rest, as at a road amplitude of 0):
-/// its autocorrelation or spectrum would be that of round-off (a broadband spectrum, an
-/// autocorrelation of noise) or undefined. The input is what to change, so it is bad input.
-pub fn refuse_at_rest(analysis: &str, name: &str, range: f64) -> Result<()> {
+/// Refuses the `analysis` of coordinate `coord` (named `name`) of `trajectory` when its range
+/// over the kept window (at every integration step: `max_state - min_state`, as classify
+/// measures it) is within classify's equilibrium tolerance (at rest, as at a road amplitude
+/// of 0): its autocorrelation or spectrum would be that of round-off (a broadband spectrum,
+/// an autocorrelation of noise) or undefined. The input is what to change, so it is bad input.
+pub fn refuse_at_rest<const N: usize>(
+    analysis: &str,
+    name: &str,
+    trajectory: &ridechaos_core::simulation::Trajectory<[f64; N]>,
+    coord: usize,
+) -> Result<()> {
+    let range = trajectory.max_state[coord] - trajectory.min_state[coord];
     let rest = ridechaos_core::analysis::classify::ClassifySettings::default().equilibrium_tol;
     if range <= rest {
         return Err(ridechaos::bad_input(format!(

@@ -105,16 +105,12 @@ impl Analysis for Spectrum<'_> {
         let output = Output::begin_for(&args.sim.options(), "spectrum")?;
         let (trajectory, contact) = model.simulate_with_contact(&model.window(spp));
         let trajectory = trajectory?;
+        super::refuse_at_rest("spectrum", &model.names[coord], &trajectory, coord)?;
         // The last sample repeats the phase of the first: a whole number of periods.
         let series: Vec<f64> = trajectory.states[..samples]
             .iter()
             .map(|y| y[coord])
             .collect();
-        super::refuse_at_rest(
-            "spectrum",
-            &model.names[coord],
-            trajectory.max_state[coord] - trajectory.min_state[coord],
-        )?;
         let dt = trajectory.period / spp as f64;
         let spectrum = match args.method {
             Method::Periodogram => periodogram(&series, dt, &PeriodogramParams::default())?,
