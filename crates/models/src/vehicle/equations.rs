@@ -474,8 +474,42 @@ impl<T: Lane> Coefficients<T> {
     }
 
     /// The right-hand side for `NP` occupied seats from the state's components.
+    ///
+    /// One vehicle's derivative is computed into a local array and stored whole at the
+    /// end: with no store to `out` between its computations, LLVM vectorises them across
+    /// the corners (AVX2: 273 instructions per evaluation at a stage instead of 333, 238 at
+    /// a state instead of 278; about 10 % off a trajectory). Lanes write `out` as they go:
+    /// a local array of wide values spills (a sweep in eight lanes took 20-90 % longer).
     #[inline(always)]
     fn evaluate_components<const NP: usize>(
+        &self,
+        laws: impl SpringLaws,
+        road_height: &[T; 4],
+        road_rate: &[T; 4],
+        state: Components<'_, T>,
+        out: &mut [T; STATE_LEN],
+        factors: Option<&mut Factors<T>>,
+    ) {
+        if T::LANES == 1 {
+            let mut local = [T::splat(0.0); STATE_LEN];
+            self.derivative_of_components::<NP>(
+                laws,
+                road_height,
+                road_rate,
+                state,
+                &mut local,
+                factors,
+            );
+            *out = local;
+        } else {
+            self.derivative_of_components::<NP>(laws, road_height, road_rate, state, out, factors);
+        }
+    }
+
+    /// The body of [`Self::evaluate_components`], writing each slot of `out` where its
+    /// value is computed.
+    #[inline(always)]
+    fn derivative_of_components<const NP: usize>(
         &self,
         laws: impl SpringLaws,
         road_height: &[T; 4],
