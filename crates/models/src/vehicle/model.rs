@@ -405,6 +405,16 @@ impl<R: Road> FullVehicle<R> {
         }
     }
 
+    /// `then` of the road inputs at `t`, read in place where they are tabulated (the
+    /// right-hand side at every stage takes them this way: no copy).
+    #[inline(always)]
+    fn with_road_inputs<T>(&self, t: f64, then: impl FnOnce(&WheelInputs) -> T) -> T {
+        match self.road_table.as_ref().and_then(|table| table.inputs(t)) {
+            Some(inputs) => then(inputs),
+            None => then(&self.road.inputs(t)),
+        }
+    }
+
     /// The road table, when tabulated.
     pub(super) fn road_table(&self) -> Option<&RoadTable> {
         self.road_table.as_ref()
@@ -661,9 +671,10 @@ impl<R: Road> System for FullVehicle<R> {
 
     #[inline(always)]
     fn rhs_into(&self, t: f64, y: &VehicleState, out: &mut VehicleState) {
-        let road = self.road_inputs(t);
-        self.isa
-            .derivative_into(&self.coefficients, &road.height, &road.rate, y, out)
+        self.with_road_inputs(t, |road| {
+            self.isa
+                .derivative_into(&self.coefficients, &road.height, &road.rate, y, out)
+        })
     }
 
     #[inline(always)]
@@ -676,16 +687,17 @@ impl<R: Road> System for FullVehicle<R> {
         _probe: &mut VehicleState,
         out: &mut VehicleState,
     ) {
-        let road = self.road_inputs(t);
-        self.isa.derivative_at_stage_into(
-            &self.coefficients,
-            &road.height,
-            &road.rate,
-            y,
-            a,
-            k,
-            out,
-        )
+        self.with_road_inputs(t, |road| {
+            self.isa.derivative_at_stage_into(
+                &self.coefficients,
+                &road.height,
+                &road.rate,
+                y,
+                a,
+                k,
+                out,
+            )
+        })
     }
 
     fn dim(&self) -> usize {

@@ -120,7 +120,9 @@ impl RoadTable {
         // Nearest integer by adding and removing 1.5 * 2^52 (no library call); |u| < 2^51.
         const SHIFT: f64 = 6_755_399_441_055_744.0;
         let shifted = u + SHIFT;
-        if (u - (shifted - SHIFT)).abs() > 1e-6 || u.abs() >= 2f64.powi(51) || u.is_nan() {
+        // Off the grid, out of range or NaN (every comparison with NaN is false).
+        let on_grid = (u - (shifted - SHIFT)).abs() <= 1e-6 && u.abs() < 2f64.powi(51);
+        if !on_grid {
             return None;
         }
         // Between 2^52 and 2^53 the doubles are the integers, one apart, so the stage number
@@ -232,6 +234,10 @@ mod tests {
         assert!(table.inputs(0.3 * dt).is_none());
         assert!(table.inputs(1e6 + 0.5 * dt).is_none());
         assert!(table.inputs(f64::NAN).is_none());
+        // Beyond 2^51 stages (where every double is a whole stage) and at infinity: off.
+        assert!(table.inputs(2f64.powi(52) * dt).is_none());
+        assert!(table.inputs(f64::INFINITY).is_none());
+        assert!(table.inputs(f64::NEG_INFINITY).is_none());
         assert!(RoadTable::new(&FlatRoad(None), 400).is_none());
     }
 
