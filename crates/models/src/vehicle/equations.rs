@@ -479,7 +479,8 @@ impl<T: Lane> Coefficients<T> {
     /// end: with no store to `out` between its computations, LLVM vectorises them across
     /// the corners (AVX2: 273 instructions per evaluation at a stage instead of 333, 238 at
     /// a state instead of 278; about 10 % off a trajectory). Lanes write `out` as they go:
-    /// a local array of wide values spills (a sweep in eight lanes took 20-90 % longer).
+    /// a local array of wide values spills (a sweep in eight lanes took 20-90 % longer under
+    /// AVX-512, 24 points in four lanes 8 % longer under AVX2).
     #[inline(always)]
     fn evaluate_components<const NP: usize>(
         &self,
