@@ -399,10 +399,7 @@ impl<R: Road> FullVehicle<R> {
     /// The road inputs at `t`: tabulated when `t` is a tabulated stage time.
     #[inline(always)]
     pub fn road_inputs(&self, t: f64) -> WheelInputs {
-        match self.road_table.as_ref().and_then(|table| table.inputs(t)) {
-            Some(inputs) => *inputs,
-            None => self.road.inputs(t),
-        }
+        self.with_road_inputs(t, |inputs| *inputs)
     }
 
     /// `then` of the road inputs at `t`, read in place where they are tabulated (the
